@@ -91,8 +91,8 @@ steps = 100
 
 
 def _load(tmp_path: Path, alpha: str) -> Any:
+    from fuzzyrl.experiments.build import build_agent, build_env
     from fuzzyrl.experiments.config import load_config
-    from fuzzyrl.experiments.runner import build_agent, build_env
 
     path = tmp_path / "a.toml"
     path.write_text(AGENT.format(alpha=alpha))

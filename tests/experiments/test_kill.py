@@ -22,7 +22,8 @@ def _start(cfg: Path, out: Path, *extra: str) -> subprocess.Popen[bytes]:
         [
             sys.executable,
             "-m",
-            "fuzzyrl.experiments.runner",
+            "fuzzyrl.experiments.cli",
+            "run",
             str(cfg),
             "--out",
             str(out),

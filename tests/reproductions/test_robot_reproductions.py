@@ -19,11 +19,13 @@ from fuzzyrl.reproductions import robot_table1 as table1
 from fuzzyrl.reproductions import robot_wall_following as wall
 from fuzzyrl.reproductions.intervals import above, mean_ci, median_ci
 from fuzzyrl.reproductions.robot_common import GOAL_TEST_STARTS, GreedySuccess, plateau_episode, rollout, success_rate
+from fuzzyrl.studies import get_study
 
 
 def test_registered() -> None:
     for name in ("robot_table1", "robot_fql_goal", "robot_wall_following", "robot_obstacle_avoidance"):
-        assert REPRODUCTIONS[name].source == "001_cb19c0bb2a8fe72a.txt"
+        assert REPRODUCTIONS[name].study == "cherroun2012"
+    assert get_study("cherroun2012").file == "001_cb19c0bb2a8fe72a.txt"
 
 
 def test_table1_run_and_its_criteria() -> None:

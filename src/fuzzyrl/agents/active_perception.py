@@ -1,4 +1,4 @@
-"""Active perception with a perceptual cycle: Whitehead & Ballard's Lion algorithm (seed 002 §5).
+"""Active perception with a perceptual cycle: Whitehead & Ballard's Lion algorithm (RL survey §5).
 
 The agent's sensory-motor system has a configuration ``C``; perception
 ``P: S_e × C → S_i`` maps the world state to an internal representation.  Through one
@@ -47,7 +47,7 @@ from fuzzyrl.loadcheck import Loaded
 
 @register_agent
 class ActivePerception(InteractiveAgent, Persistent):
-    """An active-perception learner with the Lion algorithm's perceptual cycle (seed 002 §5).
+    """An active-perception learner with the Lion algorithm's perceptual cycle (RL survey §5).
 
     Args:
         env: a Gymnasium env with Discrete actions whose unwrapped env has a ``perception``

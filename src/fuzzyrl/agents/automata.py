@@ -1,4 +1,4 @@
-"""Learning automata (seed 002 §4.1, "Probability-Vector Algorithms") and the shared core of
+"""Learning automata (RL survey §4.1, "Probability-Vector Algorithms") and the shared core of
 the immediate-reinforcement learners (§4.1–4.2).
 
 In the survey's terms (§3) a behaviour is ``(x, u, e)``.  For a stochastic learning
@@ -64,7 +64,7 @@ SUCCESS_THRESHOLD = 0.0  # a reward above this is "positive reinforcement"
 
 
 class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
-    """The shared core of the learners of seed 002 §4.1–4.2 (see the module docstring).
+    """The shared core of the learners of RL survey §4.1–4.2 (see the module docstring).
 
     Args:
         env: a Gymnasium env with a ``Discrete`` action space, or ``None`` when
@@ -248,7 +248,7 @@ def sample_index(p: Any, rng: RandomStream) -> int:
 
 @register_agent
 class LinearRewardPenalty(ImmediateReinforcementAgent):
-    """L_RP, the linear reward–penalty automaton (seed 002 §4.1; Narendra & Thathachar 1989).
+    """L_RP, the linear reward–penalty automaton (RL survey §4.1; Narendra & Thathachar 1989).
 
     Args:
         env: a Gymnasium env with ``Discrete(r)`` actions, ``r ≥ 2`` (observations are ignored).
@@ -310,7 +310,7 @@ class LinearRewardPenalty(ImmediateReinforcementAgent):
 
 @register_agent
 class LinearRewardInaction(LinearRewardPenalty):
-    """L_RI, the linear reward–inaction automaton: L_RP with ``b = 0`` (seed 002 §4.1).
+    """L_RI, the linear reward–inaction automaton: L_RP with ``b = 0`` (RL survey §4.1).
 
     It is absorbing: ``p`` converges to a unit vector, the optimal one with a probability
     that tends to 1 as ``a → 0`` (ε-optimality), but for a given ``a`` it can lock onto a
@@ -352,7 +352,7 @@ def wilson_upper_bound(successes: float, trials: float, z: float) -> float:
 
 @register_agent
 class IntervalEstimation(ImmediateReinforcementAgent):
-    """Kaelbling's Interval Estimation: act on the highest upper confidence bound (seed 002 §4.1).
+    """Kaelbling's Interval Estimation: act on the highest upper confidence bound (RL survey §4.1).
 
     Args:
         env: a Gymnasium env with ``Discrete`` actions and rewards in [0, 1].

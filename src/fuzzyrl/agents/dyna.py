@@ -1,7 +1,7 @@
-"""Dyna-Q and Dyna-Q+ (Sutton 1990; seed 002 §4.3; Sutton & Barto 1998 §9.2–9.3, 2018 §8.2–8.3).
+"""Dyna-Q and Dyna-Q+ (Sutton 1990; RL survey §4.3; Sutton & Barto 1998 §9.2–9.3, 2018 §8.2–8.3).
 
 Q-learning plus a learned model of the world used for planning between real steps.  The
-survey (seed 002 §4.3): "the model is a look-up table indexed by the state-action pairs.  It
+survey (§4.3): "the model is a look-up table indexed by the state-action pairs.  It
 provides the next state and reinforcement values ... This table is filled incrementally every
 time a new transition is executed ... State-action pairs ... previously experienced and
 stored in the model are randomly selected and passed as input to the learning algorithm".

@@ -7,7 +7,7 @@ fixed order, on every path (per-step Python, compiled, batched):
 * **greedy** with ties: the tied maxima are counted; only when there are two or more is one
   ``u`` drawn and the ``floor(u · n_ties)``-th tied action (in index order) taken, so ties are
   broken uniformly at random (``tie_break="uniform"``, the default);
-* **greedy, the thesis's rule** (``tie_break="random_start"``, seed 003 §3.3.2: "which
+* **greedy, the thesis's rule** (``tie_break="random_start"``, Costello 2007 §3.3.2: "which
   element to start from when performing the sort that maximizes over Q-values"): one ``u``
   is drawn at *every* greedy choice, the search starts at action ``floor(u · n_actions)``,
   runs through the actions cyclically and keeps the first strict maximum.  Tied maxima are
@@ -132,7 +132,7 @@ class Greedy:
 class EpsilonGreedy:
     """Explore with probability ε (a float or schedule in [0, 1]), else greedy.
 
-    Costello's "90% exploitation" (seed 003) is ``EpsilonGreedy(0.1)``; his learner's max
+    Costello's "90% exploitation" (Costello 2007) is ``EpsilonGreedy(0.1)``; his learner's max
     search from a random element is ``EpsilonGreedy(0.1, tie_break="random_start")``.
     """
 

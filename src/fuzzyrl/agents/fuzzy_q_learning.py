@@ -1,4 +1,4 @@
-"""Fuzzy Q-learning (seed 001 §III, Table II; Glorennec & Jouffe 1997).
+"""Fuzzy Q-learning (Cherroun & Boumehraz 2012 §III, Table II; Glorennec & Jouffe 1997).
 
 A zero-order Takagi–Sugeno controller whose conclusions are learned.  The premises (input
 partitions and rule antecedents) come from a ``fuzzyrl.fuzzy`` system — the shipped
@@ -110,7 +110,7 @@ class FuzzyInputs:
 @register_agent
 class FuzzyQLearning(InteractiveAgent, Persistent):
     """Fuzzy Q-learning: a zero-order Takagi–Sugeno controller whose rule conclusions are
-    chosen by Q-learning (seed 001 Table II); see the module docstring.
+    chosen by Q-learning (Cherroun & Boumehraz 2012 Table II); see the module docstring.
 
     Args:
         env: a Gymnasium env whose observations hold the system's inputs and whose action is

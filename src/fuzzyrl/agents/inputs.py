@@ -1,4 +1,4 @@
-"""Input functions I (seed 002 §3): from a world's observation to a tabular learner's state.
+"""Input functions I (RL survey §3): from a world's observation to a tabular learner's state.
 
 :func:`discrete_indexer` turns a ``Discrete``, ``MultiDiscrete`` or ``Tuple`` of ``Discrete``
 space into a flat index ``0 … n−1`` (mixed radix, first component most significant), so a

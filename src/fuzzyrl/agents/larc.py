@@ -1,4 +1,4 @@
-"""LARC, Sutton's Linear-Associator Reinforcement-Comparison learner (seed 002 §4.2).
+"""LARC, Sutton's Linear-Associator Reinforcement-Comparison learner (RL survey §4.2).
 
 Two linear units read the same input vector ``i`` (the observation, flattened, with a
 constant 1 appended when ``bias=True`` so the threshold can be learned):
@@ -8,7 +8,7 @@ constant 1 appended when ``bias=True`` so the threshold can be learned):
   generator.
 
 After the reinforcement ``r`` both move by the reinforcement comparison ``r − p``
-(seed 002 §4.2, the two displayed equations)::
+(RL survey §4.2, the two displayed equations)::
 
     Δw = α (r − p)(y − ½) i          Δv = β (r − p) i
 
@@ -52,7 +52,7 @@ def noise_from_uniform(u: float, kind: str, scale: float) -> float:
 
 @register_agent
 class LARC(ImmediateReinforcementAgent):
-    """Linear-associator reinforcement-comparison (Sutton 1984; seed 002 §4.2).
+    """Linear-associator reinforcement-comparison (Sutton 1984; RL survey §4.2).
 
     Args:
         env: a Gymnasium env with ``Discrete(2)`` actions and ``Box``/``MultiBinary``

@@ -1,4 +1,4 @@
-"""Multiple non-parametric models (seed 002 §4.4, Fig. 5): a database of plant behaviours.
+"""Multiple non-parametric models (RL survey §4.4, Fig. 5): a database of plant behaviours.
 
 The learner's internal state x is the database ``Q = {Q_1, …, Q_n}`` of transition
 instances ``q = <s0, sτ, τ, a, P_i>``; each block ``Q_i`` describes one qualitative
@@ -19,7 +19,7 @@ behaviour of a plant whose dynamics switch.  The survey's three functions, as bu
   simply resumes the old block); if none fits, the provisional block is kept as a **new**
   model.  ``reuse=False`` forgets the old block instead of storing it (a learner that
   relearns every behaviour); ``max_blocks=1`` is a single model that never searches.
-* **control** — from the working model: value iteration (seed 002 §4.3's DP) on the
+* **control** — from the working model: value iteration (RL survey §4.3's DP) on the
   block's empirical MDP (``p̂_i``, mean reward ``R̂_i``), warm-started from the block's own
   values, ``planning_sweeps`` sweeps per step.  A pair with fewer than ``min_count``
   instances is optimistic (worth ``r_opt / (1 − γ)``, ``r_opt`` the largest reward seen),
@@ -174,7 +174,7 @@ class Block:
 
 @register_agent
 class MultipleModels(InteractiveAgent, Persistent):
-    """Multiple non-parametric models of a switching plant (seed 002 §4.4); see the module.
+    """Multiple non-parametric models of a switching plant (RL survey §4.4); see the module.
 
     Args:
         env: a Gymnasium env with finite observations and Discrete actions, or ``None`` with

@@ -1,6 +1,6 @@
 """Policy evaluation and policy iteration: dynamic programming on a known model.
 
-Seed 002 §4.3: the value ``e(s)`` of a state under an action map μ is "the cumulative
+RL survey §4.3: the value ``e(s)`` of a state under an action map μ is "the cumulative
 reinforcement collected by the agent provided it starts from state s and follows the action
 map μ thereafter"; the optimal action map maximizes the value of every state.  Howard's
 (1960) policy iteration alternates

@@ -1,4 +1,4 @@
-"""Q-learning (Watkins 1989; seed 002 §4.3, seed 003 Fig. 1).
+"""Q-learning (Watkins 1989; RL survey §4.3, Costello 2007 Fig. 1).
 
 Q(s,a) ← Q(s,a) + α [r + γ max_a' Q(s',a') − Q(s,a)]
 """

@@ -1,4 +1,4 @@
-"""R-learning: average-reward TD control (Schwartz 1993; Mahadevan 1996; seed 000 eqs. 5–6).
+"""R-learning: average-reward TD control (Schwartz 1993; Mahadevan 1996; Zhai et al. 2009 eqs. 5–6).
 
     R(s,a) ← (1 − α) R(s,a) + α (r − ρ + max_a' R(s',a'))
     ρ      ← (1 − β) ρ + β (r + max_a' R(s',a') − max_a R(s,a))   only after a greedy action
@@ -8,7 +8,7 @@ greedy in R is gain-optimal (it maximizes ρ) and, among those, bias-optimal.  �
 after R, from the updated row of ``s``, and only when the action taken was greedy with
 respect to R before the update (Mahadevan's "non-exploratory" condition).  A terminal
 transition bootstraps from 0.  Both updates are written ``x + step·(target − x)``, the same
-arithmetic on the per-step and compiled paths.  Seed 000 uses Boltzmann exploration with a
+arithmetic on the per-step and compiled paths.  Zhai et al. 2009 uses Boltzmann exploration with a
 temperature schedule, the default here.
 
 The names follow MushroomRL's ``RLearning(learning_rate, beta)``: ``alpha`` is the step size

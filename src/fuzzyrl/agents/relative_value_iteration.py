@@ -1,6 +1,6 @@
 """Relative value iteration: the optimal average reward (gain) of a known model.
 
-The average-reward criterion of R-learning (seed 000 eqs. 5–6; Schwartz 1993; Mahadevan
+The average-reward criterion of R-learning (Zhai et al. 2009 eqs. 5–6; Schwartz 1993; Mahadevan
 1996) ranks policies by their gain ``ρ^μ = lim (1/N) E[Σ_{t<N} r_t]``.  For a unichain
 model (every stationary policy has one recurrent class) the optimal gain ρ* and a bias
 ``h`` solve the average-reward optimality equation

@@ -1,4 +1,4 @@
-"""Sarsa (Rummery & Niranjan 1994; Sutton & Barto 1998 §6.4; seed 003 §3.2).
+"""Sarsa (Rummery & Niranjan 1994; Sutton & Barto 1998 §6.4; Costello 2007 §3.2).
 
     Q(s,a) ← Q(s,a) + α [r + γ Q(s',a') − Q(s,a)]
 

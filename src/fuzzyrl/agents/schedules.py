@@ -10,7 +10,7 @@ Kinds:
 * :class:`Constant` — ``v``;
 * :class:`Linear` — from ``start`` to ``end`` over ``duration`` steps, then ``end``;
 * :class:`Exponential` — ``end + (start − end)·decay^t`` (falling when ``start > end``,
-  rising when ``start < end``; seed 000 uses a temperature schedule of this kind).
+  rising when ``start < end``; Zhai et al. 2009 uses a temperature schedule of this kind).
 """
 
 from __future__ import annotations

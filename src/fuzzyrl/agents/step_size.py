@@ -4,7 +4,7 @@
   ``α_t``;
 * :class:`VisitCountStepSize`: ``α = 1 / n(s, a)^power`` where ``n(s, a)`` counts the
   updates of the pair, this one included.  ``power = 1`` is the sample average, the setting
-  of Costello's thesis (seed 003 §3.3) and of Poole's GridWorld.
+  of Costello's thesis (Costello 2007 §3.3) and of Poole's GridWorld.
 
 ``make_step_size`` accepts a float, a schedule (or a schedule table such as
 ``{kind = "linear", start = 0.5, end = 0.05, duration = 10000}``), ``"1/n"`` or a step-size

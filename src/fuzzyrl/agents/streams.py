@@ -8,7 +8,7 @@ same doubles, in the same order, as ``n`` calls of ``Generator.random()`` (each 
 ``next_double`` of the bit generator), so a compiled loop that reads the block gives the
 same numbers as a per-step loop that calls the generator (tested).
 
-Scripted streams (seed 003 §3.3.2): Costello verified his Q-learner against Poole's by
+Scripted streams (Costello 2007 §3.3.2): Costello verified his Q-learner against Poole's by
 removing every random draw and feeding both the same fixed sequence.  A
 :class:`ScriptedStream` stands in for the agent's generator: each ``random()`` returns the
 next number of the script.  Give it to a learner with ``agent.rng = ScriptedStream(values)``

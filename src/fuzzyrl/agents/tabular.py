@@ -1,4 +1,4 @@
-"""The shared core of the tabular TD learners (seed 002 §3, seed 003 §3.1).
+"""The shared core of the tabular TD learners (RL survey §3, Costello 2007 §3.1).
 
 A behaviour is ``(x, u, e)``: internal state ``x`` (the Q-table and the visit counts), an
 update function ``u`` and an evaluation function ``e`` (action selection, from

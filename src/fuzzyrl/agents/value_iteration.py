@@ -1,6 +1,6 @@
 """Value iteration: the dynamic-programming baseline when the world's model is known.
 
-The survey (seed 002 §4.3) describes it as backing up state values: each state's value is
+The survey (§4.3) describes it as backing up state values: each state's value is
 replaced by the best, over actions, of the immediate reinforcement plus the value of the
 resulting state, until nothing changes.  This is Bellman's (1957) optimality equation
 
@@ -80,7 +80,7 @@ def value_iteration(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The optimal values ``V[S]`` and action values ``Q[S, A]`` of ``model``.
 
-    Sweeps the Bellman optimality backup (module docstring; seed 002 §4.3) until the largest
+    Sweeps the Bellman optimality backup (module docstring; RL survey §4.3) until the largest
     change of ``V`` in a sweep is below ``theta``.  ``gamma`` may be 1 for tasks where every
     policy worth following ends (e.g. CliffWorld); if the sweeps have not converged after
     ``max_iterations`` a ConfigError says so (e.g. ``gamma=1`` on a continuing task).

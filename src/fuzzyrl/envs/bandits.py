@@ -1,4 +1,4 @@
-"""Immediate-reinforcement worlds for seed 002 §4.1–4.2: an n-armed Bernoulli bandit and an
+"""Immediate-reinforcement worlds for RL survey §4.1–4.2: an n-armed Bernoulli bandit and an
 associative task with a binary action.
 
 Both are finite MDPs written as :class:`~fuzzyrl.envs.tabular.TransitionTables` and stepped
@@ -49,7 +49,7 @@ def _bandit_tables(probs: np.ndarray) -> TransitionTables:
 
 class BernoulliBandit(TabularEnv):
     """
-    The n-armed Bernoulli bandit: the world of the learning automata of seed 002 §4.1
+    The n-armed Bernoulli bandit: the world of the learning automata of RL survey §4.1
     (L_RP, L_RI, Interval Estimation), where the only input from the world is the
     reinforcement.
 
@@ -94,7 +94,7 @@ class BernoulliBandit(TabularEnv):
     | `render_mode` | `None` | `"ansi"`, `"rgb_array"` or `"human"` (a pygame window) |
 
     ## References
-    *Reinforcement Learning: Architectures and Algorithms* (survey, seed 002) §4.1.
+    *Reinforcement Learning: Architectures and Algorithms* (survey) §4.1.
     K. Narendra and M. Thathachar, *Learning Automata: An Introduction*, 1989.
     L. P. Kaelbling, *Learning in Embedded Systems*, MIT Press, 1993, ch. 4.
 
@@ -244,7 +244,7 @@ DEFAULT_SUCCESS = ((0.2, 0.8), (0.9, 0.1), (0.3, 0.7), (0.6, 0.4))
 
 class AssociativeBandit(TabularEnv):
     """
-    An associative reinforcement task for LARC (seed 002 §4.2): the reward for the binary
+    An associative reinforcement task for LARC (RL survey §4.2): the reward for the binary
     action depends on the input pattern, so a learner must associate actions with inputs.
 
     ## Description
@@ -295,7 +295,7 @@ class AssociativeBandit(TabularEnv):
     | `render_mode` | `None` | `"ansi"`, `"rgb_array"` or `"human"` (a pygame window) |
 
     ## References
-    *Reinforcement Learning: Architectures and Algorithms* (survey, seed 002) §4.2.
+    *Reinforcement Learning: Architectures and Algorithms* (survey) §4.2.
     R. S. Sutton, *Temporal Credit Assignment in Reinforcement Learning*, PhD thesis, 1984.
 
     ## Version History

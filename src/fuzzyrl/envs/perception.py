@@ -1,6 +1,6 @@
 """A world with perceptual aliasing, its perception function, and a fixed-sensor wrapper.
 
-Seed 002 §5 (Whitehead & Ballard): the agent's sensory-motor system has a configuration
+RL survey §5 (Whitehead & Ballard): the agent's sensory-motor system has a configuration
 ``C``; its perception ``P: S_e × C → S_i`` maps a world state and a configuration to an
 internal representation.  Through a fixed configuration several world states look the same
 (perceptual aliasing).  :class:`AliasingWorld` is a small world built so that every
@@ -76,7 +76,7 @@ class MarkerPerception:
 class AliasingWorld(WindowedEnv[np.ndarray, int]):
     """
     A small torus with coloured objects and a signal light naming the one to grab; any fixed
-    sensor configuration aliases world states (seed 002 §5, Whitehead & Ballard 1991).
+    sensor configuration aliases world states (RL survey §5, Whitehead & Ballard 1991).
 
     ## Description
     A `height × width` grid whose edges wrap (a torus: every cell looks alike from inside,
@@ -130,7 +130,7 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
 
     ## References
     S. Whitehead and D. Ballard, *Learning to perceive and act by trial and error*, Machine
-    Learning 7, 1991.  Seed 002 §5 (Fig. 6).  The world is ours: a coloured-marker task in
+    Learning 7, 1991.  RL survey §5 (Fig. 6).  The world is ours: a coloured-marker task in
     the spirit of their blocks world, small enough for a quick run.
 
     ## Version History

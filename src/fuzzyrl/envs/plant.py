@@ -1,6 +1,6 @@
-"""A plant whose dynamics switch between behaviours: the world of seed 002 §4.4.
+"""A plant whose dynamics switch between behaviours: the world of RL survey §4.4.
 
-The survey's multiple non-parametric model learner (seed 002 §4.4, its reference 9) controls
+The survey's multiple non-parametric model learner (§4.4, its reference 9) controls
 "the value of an output variable of a plant which undergoes structural changes in its
 behavior".  The survey gives no plant; this is ours: a first-order lag whose gain, offset
 and time constant switch between a few behaviours on a schedule or at random.
@@ -79,7 +79,7 @@ def _behaviours(value: Any) -> tuple[Behaviour, ...]:
 class SwitchingPlant(WindowedEnv[int, int]):
     """
     A first-order plant whose dynamics switch between behaviours; drive its output to a set
-    point (seed 002 §4.4: restructurable control, multiple non-parametric models).
+    point (RL survey §4.4: restructurable control, multiple non-parametric models).
 
     ## Description
     The output `y ∈ [0, y_max]` follows, under control level `u` (the action index),
@@ -141,7 +141,7 @@ class SwitchingPlant(WindowedEnv[int, int]):
     behaviour clock `t` counts steps since reset.
 
     ## References
-    Seed 002 §4.4 (a multiple non-parametric model RL architecture, Fig. 5, and its reference
+    RL survey §4.4 (a multiple non-parametric model RL architecture, Fig. 5, and its reference
     9 on restructurable control).  The plant's equations are ours: the survey gives none.
 
     ## Version History

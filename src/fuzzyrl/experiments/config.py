@@ -76,12 +76,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from fuzzyrl.errors import ConfigError, FuzzyRLError
+from fuzzyrl.errors import ConfigError
+from fuzzyrl.experiments.build import check_buildable
 from fuzzyrl.experiments.estimate import (
     DEFAULT_WORK_LIMITS,
     Estimate,
     WorkLimits,
-    agent_bytes,
     check_estimate,
     check_runs,
     estimate,
@@ -273,7 +273,7 @@ def parse_config(
         description=description,
         seeds=_seeds(chk, raw_seeds),
         env=_env(chk, chk.table(data, "env", required=True)),
-        agent=_agent(chk, chk.table(data, "agent", required=True)),
+        agent=_agent(chk, chk.table(data, "agent", required=True), base),
         reward=_reward(chk, chk.table(data, "reward"), base),
         budget=_budget(chk, chk.table(data, "budget", required=True)),
         eval=_eval(chk, chk.table(data, "eval")),
@@ -335,11 +335,12 @@ def agent_keys(agent_name: str) -> tuple[str, ...]:
 
     cls = agent_class(agent_name)
     skip = {"self", "env", "seed", "n_states", "n_actions"}
-    params = [p for p in inspect.signature(cls).parameters if p not in skip]
+    named = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    params = [n for n, p in inspect.signature(cls).parameters.items() if n not in skip and p.kind in named]
     return ("name", *params)
 
 
-def _agent(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
+def _agent(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
     import fuzzyrl.agents  # noqa: F401  (registers the agents)
     from fuzzyrl.agents.registry import AGENTS
 
@@ -349,7 +350,14 @@ def _agent(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
         )
     name = chk.string("agent.name", t["name"], tuple(sorted(AGENTS)))
     chk.keys(t, agent_keys(name), "agent.")
-    return dict(t)
+    out = dict(t)
+    system = out.get("system")
+    if isinstance(system, str) and system.endswith(".fcl"):  # a rule base file, relative to the config
+        path = Path(system) if Path(system).is_absolute() else base / system
+        if not path.is_file():
+            raise chk.fail(f"'agent.system' = {system!r}: no such FCL file ({path})")
+        out["system"] = str(path.resolve())
+    return out
 
 
 def _reward(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
@@ -501,7 +509,7 @@ def _recheck(cfg: ExperimentConfig, keys: list[str]) -> None:
     chk = _Checker(f"{cfg.source} (sweep point {cfg.variant})")
     sections = {k.split(".")[0] for k in keys}
     if "agent" in sections:
-        cfg.agent = _agent(chk, cfg.agent)
+        cfg.agent = _agent(chk, cfg.agent, Path(cfg.source).resolve().parent if cfg.source else Path.cwd())
     if "budget" in sections:
         cfg.budget = _budget(chk, {k: v for k, v in cfg.budget.items() if v is not None})
     if "eval" in sections:
@@ -510,52 +518,3 @@ def _recheck(cfg: ExperimentConfig, keys: list[str]) -> None:
         cfg.metrics = _metrics(chk, cfg.metrics)
     if "env" in sections:
         cfg.env = _env(chk, cfg.env)
-
-
-def check_buildable(cfg: ExperimentConfig) -> int:
-    """Build the env and the agent once, so a bad env id, env kwarg or agent parameter is
-    reported now, with the key it came from, rather than inside a worker; with a fuzzy
-    reward also read the FCL file and take one step through the reward wrapper (inputs,
-    output, weight).  Returns the agent's array bytes (for the disk estimate)."""
-    from fuzzyrl.experiments.runner import build_agent, build_env, learn_options
-
-    where = cfg.source + (f" (sweep point {cfg.variant})" if cfg.variant else "")
-    try:
-        env = build_env(cfg, with_reward=False)
-    except FuzzyRLError as exc:
-        raise ConfigError(f"{where}: env.id = {cfg.env['id']!r}: {exc}") from None
-    except Exception as exc:  # gymnasium raises TypeError etc. for bad kwargs
-        raise ConfigError(
-            f"{where}: env = {cfg.env!r} cannot be built: {type(exc).__name__}: {exc}"
-        ) from None
-    try:
-        agent = build_agent(cfg, env, seed=cfg.seeds[0])
-        size = agent_bytes(agent)
-        learn_options(agent, cfg)
-    except FuzzyRLError as exc:
-        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {exc}") from None
-    except TypeError as exc:
-        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {exc}") from None
-    finally:
-        env.close()
-    if cfg.reward.get("kind") == "fuzzy":
-        _check_reward(cfg, where)
-    return size
-
-
-def _check_reward(cfg: ExperimentConfig, where: str) -> None:
-    """Build the fuzzy reward wrapper and take one step with it (a seeded random action)."""
-    from fuzzyrl.experiments.runner import build_env
-
-    try:
-        env = build_env(cfg)
-    except FuzzyRLError as exc:
-        raise ConfigError(f"{where}: [reward]: {exc}") from None
-    try:
-        env.action_space.seed(0)
-        env.reset(seed=0)
-        env.step(env.action_space.sample())
-    except FuzzyRLError as exc:
-        raise ConfigError(f"{where}: [reward] at the first step: {exc}") from None
-    finally:
-        env.close()

@@ -1,7 +1,7 @@
 """The report: every reproduction's figures beside the papers' numbers.
 
-:func:`write_report` writes ``OUT/report/index.html``: one section per source document (the
-``"source"`` of each results.json's ``"reproduction"`` meta, e.g. ``003_671f52cc3fd43305.txt``),
+:func:`write_report` writes ``OUT/report/index.html``: one section per study (the ``"study"``
+key of each results.json's ``"reproduction"`` meta, from :data:`fuzzyrl.studies.STUDIES`),
 inside it one subsection per reproduction with its figures (referenced relative, from
 ``OUT/NAME/``), its "paper vs fuzzyrl" table and its metrics.  :func:`write_results_md`
 writes the same content as Markdown (``docs/RESULTS.md``).  :func:`reproduce_all` runs the
@@ -18,20 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from fuzzyrl.experiments import store
+from fuzzyrl.studies import STUDIES, study_of_file
 
-DOCUMENTS = {
-    "000_831dcd6b192d5843.txt": (
-        "Zhai et al., A Modified Average Reward RL Based on Fuzzy Reward Function (IMECS 2009)"
-    ),
-    "001_cb19c0bb2a8fe72a.txt": (
-        "Cherroun & Boumehraz, Q-learning and fuzzy Q-learning for mobile robot navigation "
-        "(IJSEI 2012)"
-    ),
-    "002_257867201668073c.txt": "Reinforcement Learning: Architectures and Algorithms (survey)",
-    "003_671f52cc3fd43305.txt": (
-        "Costello, The Application of RL to the Simple Soccer Game (MSc thesis, NUI Galway 2007)"
-    ),
-}
 _RESERVED = ("reproduction", "paper_vs_fuzzyrl")
 
 
@@ -40,14 +28,30 @@ def _meta(result: dict[str, Any]) -> dict[str, Any]:
     return meta if isinstance(meta, dict) else {}
 
 
-def group_by_source(results: Sequence[dict[str, Any]]) -> list[tuple[str, list[dict[str, Any]]]]:
-    """``[(source, [results…])]`` sorted by source then reproduction name."""
+def study_key(result: dict[str, Any]) -> str:
+    """The study a results.json belongs to: its ``"study"`` key, or for results written before
+    studies had keys the study whose document its ``"source"`` names."""
+    meta = _meta(result)
+    key = meta.get("study")
+    if isinstance(key, str) and key in STUDIES:
+        return key
+    found = study_of_file(str(meta.get("source", "")))
+    return found.key if found is not None else str(key or meta.get("source") or "unknown study")
+
+
+def study_heading(key: str) -> tuple[str, str]:
+    """``(citation, source document)`` of a study key (the key itself when unknown)."""
+    study = STUDIES.get(key)
+    return (study.citation, study.file) if study is not None else (key, key)
+
+
+def group_by_study(results: Sequence[dict[str, Any]]) -> list[tuple[str, list[dict[str, Any]]]]:
+    """``[(study key, [results…])]`` in the order of the source documents, then by name."""
     groups: dict[str, list[dict[str, Any]]] = {}
     for r in results:
-        groups.setdefault(str(_meta(r).get("source") or "unknown source"), []).append(r)
-    return [
-        (s, sorted(groups[s], key=lambda r: str(_meta(r).get("name", "")))) for s in sorted(groups)
-    ]
+        groups.setdefault(study_key(r), []).append(r)
+    order = sorted(groups, key=lambda k: (study_heading(k)[1], k))
+    return [(k, sorted(groups[k], key=lambda r: str(_meta(r).get("name", "")))) for k in order]
 
 
 def _verdict(agrees: Any) -> str:
@@ -162,17 +166,15 @@ def write_report(results: list[dict[str, Any]], out_root: Path) -> Path:
         f"{t['sanity']} sanity check(s) and {t['demo']} demonstration(s). "
         f"Generated {e(time.strftime('%Y-%m-%d %H:%M'))}.</p>",
     ]
-    groups = group_by_source(results)
+    groups = group_by_study(results)
     parts.append(
         "<ul>"
-        + "".join(f"<li><a href='#src-{e(s)}'>{e(DOCUMENTS.get(s, s))}</a></li>" for s, _ in groups)
+        + "".join(f"<li><a href='#study-{e(k)}'>{e(study_heading(k)[0])}</a></li>" for k, _ in groups)
         + "</ul>"
     )
-    for source, rs in groups:
-        parts.append(
-            f"<h2 id='src-{e(source)}'>{e(DOCUMENTS.get(source, source))} "
-            f"<code>{e(source)}</code></h2>"
-        )
+    for key, rs in groups:
+        citation, source = study_heading(key)
+        parts.append(f"<h2 id='study-{e(key)}'>{e(citation)} <code>{e(key)}</code> <code>{e(source)}</code></h2>")
         for r in rs:
             parts += _html_section(r, report_dir, out_root)
     parts.append("</body></html>")
@@ -204,8 +206,9 @@ def write_results_md(
         f"{t['demo']} demonstration(s).",
         "",
     ]
-    for source, rs in group_by_source(results):
-        lines += [f"## {DOCUMENTS.get(source, source)} (`{source}`)", ""]
+    for key, rs in group_by_study(results):
+        citation, source = study_heading(key)
+        lines += [f"## {citation} (`{key}`, `{source}`)", ""]
         for r in rs:
             m = _meta(r)
             name = str(m.get("name", "?"))
@@ -259,7 +262,7 @@ def reproduce_all(
     """Run the named (default: every registered) reproduction, then write the report (and
     ``results_md`` when given); returns the report's path."""
     import fuzzyrl.reproductions  # noqa: F401  (registers them)
-    from fuzzyrl.reproductions.base import REPRODUCTIONS, get_reproduction, run_reproduction
+    from fuzzyrl.reproductions import REPRODUCTIONS, get_reproduction, run_reproduction
 
     chosen = sorted(REPRODUCTIONS) if not names else [get_reproduction(n).name for n in names]
     results = [run_reproduction(n, out_root, full=full, quiet=quiet) for n in chosen]

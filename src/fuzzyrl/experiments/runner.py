@@ -16,8 +16,9 @@ A resumed run loads the newest complete checkpoint and continues; its final Q-ta
 ``metrics.csv`` are byte-identical to an uninterrupted run's.  ``summary.json`` is written
 last: its presence marks the run finished.
 
-``python -m fuzzyrl.experiments.runner FILE [--resume]`` runs an experiment file (the same
-as ``fuzzyrl run``).
+The env and the learner are built by :mod:`fuzzyrl.experiments.build`; the loop drives any
+learner through the learner contract (:mod:`fuzzyrl.agents.contract`): ``learn`` in chunks,
+``predict`` for evaluation, ``save``/``load`` for checkpoints.
 """
 
 from __future__ import annotations
@@ -34,8 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.errors import ConfigError, SaveFileError
+from fuzzyrl.errors import SaveFileError
 from fuzzyrl.experiments import checkpoint, store
+from fuzzyrl.experiments.build import build_agent, build_env, learn_options
 from fuzzyrl.experiments.config import ExperimentConfig
 
 Progress = Callable[[str, int], None]
@@ -49,65 +51,6 @@ def log_line(run_id: str, message: str, quiet: bool = False) -> None:
     """One log line on stderr naming the run: ``fuzzyrl [RUN] message``."""
     if not quiet:
         print(f"fuzzyrl [{run_id}] {message}", file=sys.stderr, flush=True)
-
-
-# --------------------------------------------------------------------------- building
-def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
-    """The training env of ``cfg`` (with the fuzzy reward wrapper when configured)."""
-    import fuzzyrl
-
-    env = fuzzyrl.make(cfg.env["id"], **cfg.env["kwargs"])
-    if with_reward and cfg.reward.get("kind") == "fuzzy":
-        env = _fuzzy_reward(env, cfg.reward)
-    return env
-
-
-def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
-    """Wrap ``env`` with ``fuzzyrl.rewards.FuzzyRewardWrapper`` over the FCL system; the
-    FCL file's inputs must be exactly the keys of ``reward.inputs``."""
-    from fuzzyrl.experiments.expressions import compile_expression
-    from fuzzyrl.fuzzy.fcl import read_fcl
-    from fuzzyrl.rewards import FuzzyRewardWrapper
-
-    system = read_fcl(Path(reward["fcl"]))
-    if isinstance(system, dict):
-        if len(system) != 1:
-            raise ConfigError(
-                f"reward.fcl = {reward['fcl']!r} holds {len(system)} function blocks; "
-                "use a file with one"
-            )
-        system = next(iter(system.values()))
-    spec = reward["inputs"]
-    missing = [n for n in system.input_names if n not in spec]
-    unknown = [k for k in spec if k not in system.input_names]
-    if missing or unknown:
-        raise ConfigError(
-            f"reward.inputs names {sorted(spec)}; the FCL file {reward['fcl']} has the inputs "
-            f"{list(system.input_names)}" + (f" (missing: {', '.join(missing)})" if missing else "")
-        )
-    exprs = {k: compile_expression(v if isinstance(v, str) else f"obs[{int(v)}]") for k, v in spec.items()}
-
-    def features(obs: Any, info: Any = None) -> dict[str, Any]:
-        o = np.asarray(obs)
-        values = {}
-        for k, f in exprs.items():
-            try:
-                values[k] = f(o, info)
-            except ConfigError as exc:
-                raise ConfigError(f"reward.inputs.{k}: {exc}") from None
-        return values
-
-    kwargs: dict[str, Any] = {"mode": reward["mode"], "weight": reward.get("weight", 1.0)}
-    if reward.get("output") is not None:
-        kwargs["output"] = reward["output"]
-    return FuzzyRewardWrapper(env, system, features=features, **kwargs)
-
-
-def build_agent(cfg: ExperimentConfig, env: Any, seed: int) -> Any:
-    """A fresh agent of ``cfg`` on ``env`` seeded with ``seed``."""
-    from fuzzyrl.agents.registry import make_agent
-
-    return make_agent(cfg.agent["name"], env, seed=seed, **cfg.agent_params)
 
 
 # --------------------------------------------------------------------------- metrics
@@ -191,22 +134,6 @@ class _Budget:
 
     def episodes_left(self, agent: Any) -> int | None:
         return None if self.episodes is None else self.episodes - len(agent.episode_returns)
-
-
-def learn_options(agent: Any, cfg: ExperimentConfig) -> dict[str, Any]:
-    """``learn()``'s ``fast_path`` for learners that have a compiled loop (the tabular ones);
-    ``budget.fast_path = true/false`` with any other learner is a ConfigError."""
-    import inspect
-
-    value = cfg.budget["fast_path"]
-    if "fast_path" in inspect.signature(agent.learn).parameters:
-        return {"fast_path": None if value == "auto" else bool(value)}
-    if value != "auto":
-        raise ConfigError(
-            f"'budget.fast_path' = {str(value).lower()}: {type(agent).__name__} has no compiled loop; "
-            'leave it "auto"'
-        )
-    return {}
 
 
 def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
@@ -412,14 +339,3 @@ def deliver(task: RunTask, payload: dict[str, Any]) -> None:
         path = folder / name
         if data is not None and (not path.is_file() or path.read_bytes() != data):
             store.write_bytes(path, data)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m fuzzyrl.experiments.runner FILE [--resume] …``: same as ``fuzzyrl run``."""
-    from fuzzyrl.experiments.cli import main as cli_main
-
-    return cli_main(["run", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

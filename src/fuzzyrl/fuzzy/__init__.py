@@ -5,7 +5,7 @@ Definitions are immutable (:class:`Term`, :class:`LinguisticVariable`, :class:`R
 is the pure function :func:`infer` (:func:`compile_system` gives the compiled object:
 batches by a kernel specialised on the rule table, firing strengths); :func:`read_fcl` /
 :func:`write_fcl` read and write IEC 61131-7 Fuzzy Control Language; :func:`load_builtin`
-loads the rule bases shipped with the package (seeds 000 and 001).  See ``docs/FUZZY.md``.
+loads the rule bases shipped with the package (Zhai et al. 2009 and Cherroun & Boumehraz 2012).  See ``docs/FUZZY.md``.
 """
 
 from __future__ import annotations

@@ -15,7 +15,7 @@ Methods: ``COG`` centroid, ``COA`` bisector, ``MM`` / ``MOM`` mean of maximum, `
 smallest (left-most) and ``RM`` largest (right-most) of maximum — these make a
 :class:`~fuzzyrl.fuzzy.systems.MamdaniSystem`; ``COGS`` (centre of gravity for
 singletons) makes a :class:`~fuzzyrl.fuzzy.systems.SugenoSystem`; the fuzzyrl extension
-``CA`` makes a :class:`~fuzzyrl.fuzzy.systems.CenterAverageSystem` (seed 000 eq. 3).  All
+``CA`` makes a :class:`~fuzzyrl.fuzzy.systems.CenterAverageSystem` (Zhai et al. 2009 eq. 3).  All
 outputs of a block must use the same family of method.  ``ACCU`` ``MAX``, ``SUM``,
 ``BSUM``, ``NSUM``; ``ACT`` ``MIN``, ``PROD``; ``AND`` ``MIN``, ``PROD``, ``BDIF``; ``OR``
 ``MAX``, ``ASUM``, ``BSUM``.  Several RULEBLOCKs are merged when their operators agree.

@@ -1,6 +1,6 @@
 """``infer(system, inputs)``: pure evaluation of a fuzzy system.
 
-Steps per sample (seed 000 §II): clip the inputs to their ranges; fuzzify; combine the
+Steps per sample (Zhai et al. 2009 §II): clip the inputs to their ranges; fuzzify; combine the
 premise memberships with the T-norm / S-norm into each rule's firing strength, times the
 rule's weight; then
 

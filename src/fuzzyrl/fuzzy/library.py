@@ -3,16 +3,16 @@
 ========================  ===================================================================
 name                      what it is
 ========================  ===================================================================
-kick_reward               seed 000 §III: fuzzy reward of the RoboCup kick state (the ball's
+kick_reward               Zhai et al. 2009 §III: fuzzy reward of the RoboCup kick state (the ball's
                           distance and angle), center average (eq. 3), three triangular sets
                           per variable
 kick_reward_outcome       ablation: fuzzyrl's first kick reward, over each kick's outcome
                           (distance, speed error, direction error)
-robot_goal_seeking        seed 001 §III.A: E_pos (S, M, B) × E_ang (NB, NS, Z, PS, PB) ->
+robot_goal_seeking        Cherroun & Boumehraz 2012 §III.A: E_pos (S, M, B) × E_ang (NB, NS, Z, PS, PB) ->
                           steering, zero-order Sugeno
-robot_wall_following      seed 001 §III.B, Table III (garbled; hand-written): three distances
+robot_wall_following      Cherroun & Boumehraz 2012 §III.B, Table III (garbled; hand-written): three distances
                           Near/Far -> steering and velocity
-robot_obstacle_avoidance  seed 001 §III.C: the same premises, conclusions that turn right
+robot_obstacle_avoidance  Cherroun & Boumehraz 2012 §III.C: the same premises, conclusions that turn right
                           away from a near obstacle
 ========================  ===================================================================
 

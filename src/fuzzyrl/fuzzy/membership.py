@@ -174,7 +174,7 @@ def evaluate(shape: str, params: Sequence[float], x: ArrayLike) -> FloatArray:
 def peak(shape: str, params: Sequence[float], low: float, high: float) -> float:
     """Where the function is largest on ``[low, high]`` (mean of the maxima).
 
-    This is ``r̄_l`` of the center-average defuzzifier (seed 000 eq. 3: "the point at which
+    This is ``r̄_l`` of the center-average defuzzifier (Zhai et al. 2009 eq. 3: "the point at which
     the membership function of fuzzy set B achieves its maximum value").  Exact for
     triangle, trapezoid (plateau midpoint), gaussian, bell and singleton; for sigmoid and
     points the mean of the maxima over 10 001 samples of ``[low, high]``.

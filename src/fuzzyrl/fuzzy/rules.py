@@ -1,4 +1,4 @@
-"""Fuzzy IF-THEN rules (the *rule base*, seed 000 §II): an antecedent tree and consequents.
+"""Fuzzy IF-THEN rules (the *rule base*, Zhai et al. 2009 §II): an antecedent tree and consequents.
 
 Text form (the same as an FCL ``RULE`` body, IEC 61131-7 §5.5)::
 

@@ -1,6 +1,6 @@
 """Fuzzy system definitions: Mamdani, Takagi–Sugeno and the center-average system.
 
-All three share the five blocks of seed 000 §II (rule base, database, decision-making
+All three share the five blocks of Zhai et al. 2009 §II (rule base, database, decision-making
 unit, fuzzifier, defuzzifier) and differ in the last two steps:
 
 * :class:`MamdaniSystem` — each rule's firing strength qualifies (``implication``) its
@@ -8,8 +8,8 @@ unit, fuzzifier, defuzzifier) and differ in the last two steps:
   (``defuzzification``) over a sampled universe of ``resolution`` points per output.
 * :class:`SugenoSystem` — Takagi & Sugeno (1985): output terms are constants
   (``singleton``, zero-order) or ``linear`` functions of the inputs (first-order); the
-  output is the firing-strength-weighted average of the rules' values (eq. 10 of seed 001).
-* :class:`CenterAverageSystem` — seed 000 eq. 3: product inference and the center-average
+  output is the firing-strength-weighted average of the rules' values (eq. 10 of Cherroun & Boumehraz 2012).
+* :class:`CenterAverageSystem` — Zhai et al. 2009 eq. 3: product inference and the center-average
   defuzzifier ``r(x) = Σ_l r̄_l Π_i μ_{A_i^l}(x_i) / Σ_l Π_i μ_{A_i^l}(x_i)``, where r̄_l is
   where the consequent set B_l peaks (:func:`fuzzyrl.fuzzy.membership.peak`).
 
@@ -223,7 +223,7 @@ class SugenoSystem(FuzzySystem):
 
 @dataclass(frozen=True)
 class CenterAverageSystem(FuzzySystem):
-    """Seed 000 eq. 3: sum-product inference with the center-average defuzzifier.
+    """Zhai et al. 2009 eq. 3: sum-product inference with the center-average defuzzifier.
 
     The T-norm defaults to the product (``and_method="prod"``); each consequent set is
     reduced to the point where it peaks, and the output is the strength-weighted average

@@ -1,4 +1,4 @@
-"""Linguistic variables and their terms (the fuzzy system's *database*, seed 000 §II).
+"""Linguistic variables and their terms (the fuzzy system's *database*, Zhai et al. 2009 §II).
 
 A :class:`Term` is a named membership function (:mod:`fuzzyrl.fuzzy.membership`); a
 :class:`LinguisticVariable` is a name, a range ``[low, high]`` with ``low < high`` and an

@@ -5,6 +5,9 @@ Importing this package registers them; ``fuzzyrl reproduce --list`` shows them.
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Any
+
 from fuzzyrl.reproductions import (  # noqa: F401
     active_perception,
     automata,
@@ -22,6 +25,18 @@ from fuzzyrl.reproductions import (  # noqa: F401
     soccer,
     verification,
 )
-from fuzzyrl.reproductions.base import REPRODUCTIONS, get_reproduction, run_reproduction
+from fuzzyrl.reproductions.base import REPRODUCTIONS, Reproduction, registered, run_registered
 
 __all__ = ["REPRODUCTIONS", "get_reproduction", "run_reproduction"]
+
+
+def get_reproduction(name: str) -> Reproduction:
+    """The reproduction called ``name`` (importing this package registered them all)."""
+    return registered(name)
+
+
+def run_reproduction(
+    name: str, out_root: str | Path = "runs", full: bool = False, quiet: bool = False
+) -> dict[str, Any]:
+    """Run one reproduction and write ``out_root/NAME/results.json``; returns its content."""
+    return run_registered(name, out_root, full=full, quiet=quiet)

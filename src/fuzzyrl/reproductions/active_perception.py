@@ -1,4 +1,4 @@
-"""Active perception on a world with perceptual aliasing (seed 002 §5, Whitehead & Ballard).
+"""Active perception on a world with perceptual aliasing (RL survey §5, Whitehead & Ballard).
 
 The survey's claims (qualitative; no numbers): under a fixed indexical representation
 perceptual aliasing confuses the learner ("local maxima in the evaluation function"); a
@@ -140,9 +140,9 @@ def attention_on_target(agent: ActivePerception, seed: int, n: int = 500) -> flo
 
 @reproduction(
     "active_perception",
-    "Active perception vs a fixed sensor on a world with perceptual aliasing (seed 002 §5)",
-    "002_257867201668073c.txt",
-    "Seed 002 §5, Fig. 6; Whitehead & Ballard 1991 (Lion algorithm)",
+    "Active perception vs a fixed sensor on a world with perceptual aliasing (RL survey §5)",
+    "rl_survey",
+    "RL survey §5, Fig. 6; Whitehead & Ballard 1991 (Lion algorithm)",
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(5, 20)

@@ -1,4 +1,4 @@
-"""Learning automata on stationary Bernoulli bandits (seed 002 §4.1).
+"""Learning automata on stationary Bernoulli bandits (RL survey §4.1).
 
 The survey makes qualitative claims, no figures: L_RI converges to a single action but,
 being absorbing, may get stuck on a non-optimal one; L_RP keeps changing its probabilities
@@ -74,7 +74,7 @@ def _window(a: np.ndarray, first: bool) -> float:
 @reproduction(
     "automata",
     "Learning automata and Interval Estimation on Bernoulli bandits",
-    "002_257867201668073c.txt",
+    "rl_survey",
     "Survey §4.1; Narendra & Thathachar 1989; Kaelbling 1993 (Interval Estimation)",
 )
 def run(ctx: ReproContext) -> Findings:

@@ -6,8 +6,9 @@ figures through ``ctx`` and returns named metrics plus a "paper vs fuzzyrl" tabl
 runner (:func:`run_reproduction`) times it and writes ``runs/NAME/results.json``:
 
 * every metric as a top-level key (e.g. ``sarsa_return_400_500``);
-* ``"reproduction"``: name, title, source document, budget (quick/full), fuzzyrl version,
-  elapsed seconds, figures and curves written;
+* ``"reproduction"``: name, title, the study (its key in :data:`fuzzyrl.studies.STUDIES`, its
+  citation and source document), budget (quick/full), fuzzyrl version, elapsed seconds,
+  figures and curves written;
 * ``"paper_vs_fuzzyrl"``: rows ``{quantity, paper, fuzzyrl, agrees, note, kind}``.
 
 Each row has a *kind*: ``"claim"`` (a statement of the paper that our run could refute),
@@ -30,6 +31,7 @@ import numpy as np
 
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments import store
+from fuzzyrl.studies import get_study
 
 ComparisonKind = Literal["claim", "sanity", "demo"]
 COMPARISON_KINDS: tuple[str, ...] = ("claim", "sanity", "demo")
@@ -115,9 +117,12 @@ class ReproContext:
 
 @dataclass(frozen=True)
 class Reproduction:
+    """A registered reproduction: ``study`` is a key of :data:`fuzzyrl.studies.STUDIES`,
+    ``reference`` the sections and figures it reproduces."""
+
     name: str
     title: str
-    source: str
+    study: str
     reference: str
     run: Callable[[ReproContext], Findings]
 
@@ -126,30 +131,33 @@ REPRODUCTIONS: dict[str, Reproduction] = {}
 
 
 def reproduction(
-    name: str, title: str, source: str, reference: str
+    name: str, title: str, study: str, reference: str
 ) -> Callable[[Callable[[ReproContext], Findings]], Callable[[ReproContext], Findings]]:
-    """Register ``run(ctx) -> Findings`` under ``name``."""
+    """Register ``run(ctx) -> Findings`` under ``name``; ``study`` is the key of the study it
+    reproduces (an unknown key is refused)."""
+    get_study(study)
 
     def deco(fn: Callable[[ReproContext], Findings]) -> Callable[[ReproContext], Findings]:
-        REPRODUCTIONS[name] = Reproduction(name, title, source, reference, fn)
+        REPRODUCTIONS[name] = Reproduction(name, title, study, reference, fn)
         return fn
 
     return deco
 
 
-def get_reproduction(name: str) -> Reproduction:
-    from fuzzyrl import reproductions  # noqa: F401  (registers them)
-
+def registered(name: str) -> Reproduction:
+    """The reproduction registered under ``name`` (the package's import registers them all)."""
     if name not in REPRODUCTIONS:
         raise ConfigError(f"unknown reproduction {name!r}; available: {', '.join(sorted(REPRODUCTIONS))}")
     return REPRODUCTIONS[name]
 
 
-def run_reproduction(
+def run_registered(
     name: str, out_root: str | Path = "runs", full: bool = False, quiet: bool = False
 ) -> dict[str, Any]:
-    """Run one reproduction and write ``out_root/NAME/results.json``; returns its content."""
-    rep = get_reproduction(name)
+    """Run one registered reproduction and write ``out_root/NAME/results.json``; returns its
+    content (:func:`fuzzyrl.reproductions.run_reproduction` registers them first)."""
+    rep = registered(name)
+    study = get_study(rep.study)
     out_dir = Path(out_root) / name
     out_dir.mkdir(parents=True, exist_ok=True)
     ctx = ReproContext(name, out_dir, full=full, quiet=quiet)
@@ -167,7 +175,9 @@ def run_reproduction(
         "reproduction": {
             "name": rep.name,
             "title": rep.title,
-            "source": rep.source,
+            "study": study.key,
+            "citation": study.citation,
+            "source": study.file,
             "reference": rep.reference,
             "budget": "full" if full else "quick",
             "fuzzyrl_version": __version__,

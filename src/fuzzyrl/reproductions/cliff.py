@@ -1,4 +1,4 @@
-"""CliffWorld (seed 003 §3.2): Sutton & Barto's Example 6.6 and the thesis's Fig. 4.
+"""CliffWorld (Costello 2007 §3.2): Sutton & Barto's Example 6.6 and the thesis's Fig. 4.
 
 1. **Sutton & Barto Example 6.6 (Fig. 6.4)**: ε-greedy with ε = 0.1, α = 0.5, γ = 1, 500
    episodes, averaged over many independent runs.  Sarsa learns the safe path and earns about
@@ -90,7 +90,7 @@ def _thesis_learner(ctx: ReproContext, seeds: list[int], metrics: dict[str, Any]
 @reproduction(
     "cliff",
     "Cliff walking: Sarsa vs Q-learning (Sutton & Barto Example 6.6)",
-    "003_671f52cc3fd43305.txt",
+    "costello2007",
     "Costello 2007 §3.2; Sutton & Barto 1998 Example 6.6, Fig. 6.4",
 )
 def run(ctx: ReproContext) -> Findings:

@@ -1,4 +1,4 @@
-"""Dyna-Q and Dyna-Q+ on the Dyna maze and on mazes that change (seed 002 §4.3).
+"""Dyna-Q and Dyna-Q+ on the Dyna maze and on mazes that change (RL survey §4.3).
 
 The survey presents Sutton's (1990) Dyna-Q+: a learned table model used for planning
 between real steps speeds Q-learning up, and an exploration bonus κ√τ "renders the
@@ -207,7 +207,7 @@ def _changing(ctx: ReproContext, seeds: list[int], metrics: dict[str, Any]) -> d
 @reproduction(
     "dyna",
     "Dyna-Q and Dyna-Q+: planning, and mazes that change (Sutton 1990)",
-    "002_257867201668073c.txt",
+    "rl_survey",
     "Survey §4.3; Sutton 1990; Sutton & Barto 1998 Figs. 9.5–9.7 / 2018 Figs. 8.2, 8.4, 8.5",
 )
 def run(ctx: ReproContext) -> Findings:
@@ -363,7 +363,7 @@ def _comparisons(m: dict[str, Any]) -> list[Comparison]:
 
 
 _NOTES = (
-    "The survey (seed 002 §4.3) gives no numbers; the experiments and their shapes are Sutton & Barto's. Their "
+    "The survey (§4.3) gives no numbers; the experiments and their shapes are Sutton & Barto's. Their "
     "figures give no n, α or κ for the changing mazes; we use the companion code's (blocking n=10, κ=1e-4; "
     "shortcut n=50, κ=1e-3; α=1), so absolute cumulative rewards are not comparable point by point with the "
     "book's curves, only their order and shape. The maze changes at the env's step count, across episodes; a "

@@ -1,4 +1,4 @@
-"""Poole's GridWorld with the thesis's settings (seed 003 §3.3, Figs. 7–8), graded.
+"""Poole's GridWorld with the thesis's settings (Costello 2007 §3.3, Figs. 7–8), graded.
 
 Q-learning, γ = 0.9, α = 1/n(s,a), 90% exploitation (ε = 0.1), 10⁷ steps; Costello reports
 that after about 10⁷ steps the optimal policy was reliably shown.  We compute the optimum
@@ -15,8 +15,8 @@ the one §3.3.2 implies for the later runs, where the noise and the random resta
 taken out for the comparison tests and only "the three random steps were added back in to
 the learner" (noise 0, every restart and teleport to (0,0)).
 
-Beside the learner, dynamic programming for the average-reward criterion (seed 000's
-R-learning; seed 002 §4.3's DP): relative value iteration gives the optimal gain ρ* of the
+Beside the learner, dynamic programming for the average-reward criterion (Zhai et al. 2009's
+R-learning; RL survey §4.3's DP): relative value iteration gives the optimal gain ρ* of the
 §3.3.1 world, and R-learning's ρ (ε = 0.1, α = 0.05, ρ's step β falling linearly from 10⁻³
 to 10⁻⁵ over the run; our choices) is checked against it.
 """
@@ -115,8 +115,8 @@ def _r_learning(ctx: ReproContext, seeds: list[int], steps: int) -> dict[str, An
 @reproduction(
     "gridworld",
     "Poole's GridWorld: Q-learning reaches the optimal policy after about 10⁷ steps",
-    "003_671f52cc3fd43305.txt",
-    "Costello 2007 §3.3, Figs. 7–8; Poole's GridWorld applet; seed 000 (R-learning)",
+    "costello2007",
+    "Costello 2007 §3.3, Figs. 7–8; Poole's GridWorld applet; Zhai et al. 2009 (R-learning)",
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(4, 10)
@@ -221,7 +221,7 @@ def _comparisons(m: dict[str, Any], graded: list[int], n_runs: int) -> list[Comp
             "noise 0.3, random corner restarts — continuing, unichain)",
             f"ρ* = {gain:.4f} (RVI)", f"ρ after {m['r_learning_steps']:.0e} steps {interval_text(rho, '{:.4f}')}",
             abs(rho["mean"] - gain) <= 0.02 * abs(gain),
-            "within 2% of ρ*; the average-reward criterion of seed 000 (Schwartz 1993, Mahadevan 1996)",
+            "within 2% of ρ*; the average-reward criterion of Zhai et al. 2009 (Schwartz 1993, Mahadevan 1996)",
         ),
     ]  # fmt: skip
     return rows

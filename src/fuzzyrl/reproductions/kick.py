@@ -1,4 +1,4 @@
-"""Zhai et al. 2009 (seed 000 §III–IV, Figs. 3–5): R-learning with a fuzzy reward on the RoboCup kick.
+"""Zhai et al. 2009 (§III–IV, Figs. 3–5): R-learning with a fuzzy reward on the RoboCup kick.
 
 Setting (the paper is garbled; SPEC §7 restates it; every choice below is fuzzyrl's where
 the paper is silent): the kick task ``fuzzyrl/RoboCupKick-v0`` on rcssserver 19.0.0's ball
@@ -188,7 +188,7 @@ def reward_optima() -> dict[str, float]:
 @reproduction(
     "kick",
     "RoboCup 2D kick: R-learning with a fuzzy reward vs Q-learning (Zhai et al. 2009)",
-    "000_831dcd6b192d5843.txt",
+    "zhai2009",
     "Zhai, Chen, Li, Guo, IMECS 2009, §III–IV, Figs. 3–5",
 )
 def run(ctx: ReproContext) -> Findings:

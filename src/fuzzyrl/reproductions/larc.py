@@ -1,4 +1,4 @@
-"""LARC learns an associative task that no single automaton can (seed 002 §4.2).
+"""LARC learns an associative task that no single automaton can (RL survey §4.2).
 
 The survey's point: probability-vector algorithms search for one globally best action and
 cannot associate a different action with each state; associative algorithms (LARC) can,
@@ -39,7 +39,7 @@ def make_learner(label: str, env: Any, seed: int) -> Any:
 @reproduction(
     "larc",
     "LARC on an associative task, against non-associative automata",
-    "002_257867201668073c.txt",
+    "rl_survey",
     "Survey §4.2; Sutton 1984 (linear-associator reinforcement comparison)",
 )
 def run(ctx: ReproContext) -> Findings:

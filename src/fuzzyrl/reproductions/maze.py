@@ -1,4 +1,4 @@
-"""The survey's maze world (seed 002 §2, Fig. 1): delayed vs immediate reinforcement.
+"""The survey's maze world (RL survey §2, Fig. 1): delayed vs immediate reinforcement.
 
 The survey argues that with delayed reinforcement (1 only on entering the destination) the
 task of learning shortest paths is much harder than with immediate reinforcement (1 for
@@ -62,7 +62,7 @@ def fraction_optimal(env: MazeWorld, q: np.ndarray, ok: np.ndarray) -> float:
 @reproduction(
     "maze",
     "Maze world: delayed vs immediate reinforcement",
-    "002_257867201668073c.txt",
+    "rl_survey",
     "Reinforcement Learning: Architectures and Algorithms (survey), §2, Fig. 1",
 )
 def run(ctx: ReproContext) -> Findings:

@@ -1,4 +1,4 @@
-"""Multiple non-parametric models on a switching plant (seed 002 §4.4, Fig. 5).
+"""Multiple non-parametric models on a switching plant (RL survey §4.4, Fig. 5).
 
 The survey's claims (qualitative; it gives no figure or number): the learner keeps one
 model per plant behaviour in a database; a new model is created when none fits; when the
@@ -72,9 +72,9 @@ def transient_errors(errors: np.ndarray, n_behaviours: int) -> tuple[float, floa
 
 @reproduction(
     "multiple_models",
-    "Multiple non-parametric models on a switching plant (seed 002 §4.4)",
-    "002_257867201668073c.txt",
-    "Seed 002 §4.4, Fig. 5 (restructurable control with a database of models)",
+    "Multiple non-parametric models on a switching plant (RL survey §4.4)",
+    "rl_survey",
+    "RL survey §4.4, Fig. 5 (restructurable control with a database of models)",
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(5, 20)

@@ -1,4 +1,4 @@
-"""Pieces the robot reproductions share (seed 001): test starts, greedy rollouts, path pictures."""
+"""Pieces the robot reproductions share (Cherroun & Boumehraz 2012): test starts, greedy rollouts, path pictures."""
 
 from __future__ import annotations
 
@@ -122,7 +122,7 @@ def draw_world(ax: Any, env: RobotEnv) -> None:
 
 def path_figure(panels: Sequence[tuple[RobotEnv, Sequence[Rollout], str]], path: Path, ncols: int | None = None
                 ) -> Path:
-    """Side-by-side path pictures (seed 001 Figs. 1, 4, 7–12): each panel a world and the
+    """Side-by-side path pictures (Cherroun & Boumehraz 2012 Figs. 1, 4, 7–12): each panel a world and the
     paths of its rollouts (start marked, a red cross where a collision stopped a path)."""
     n = len(panels)
     cols = ncols or n

@@ -1,4 +1,4 @@
-"""Seed 001 §III.A, Figs. 4–5: goal seeking with fuzzy Q-learning vs tabular Q-learning.
+"""Cherroun & Boumehraz 2012 §III.A, Figs. 4–5: goal seeking with fuzzy Q-learning vs tabular Q-learning.
 
 Three learners on the open field, the same reward (eq. 7), random starts, ε = 0.1,
 α = 0.1, γ = 0.9, episodes of at most 300 steps:
@@ -102,7 +102,7 @@ def _fmt(ci: Interval) -> str:
 @reproduction(
     "robot_fql_goal",
     "Robot goal seeking: fuzzy Q-learning vs tabular Q-learning (Figs. 4-5)",
-    "001_cb19c0bb2a8fe72a.txt",
+    "cherroun2012",
     "Cherroun & Boumehraz 2012, §III.A, Table II, Figs. 3-5",
 )
 def run(ctx: ReproContext) -> Findings:

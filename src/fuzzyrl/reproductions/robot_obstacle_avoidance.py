@@ -1,4 +1,4 @@
-"""Seed 001 §III.C, Figs. 9–12: obstacle avoidance and goal seeking without prior knowledge.
+"""Cherroun & Boumehraz 2012 §III.C, Figs. 9–12: obstacle avoidance and goal seeking without prior knowledge.
 
 The learner is fuzzy Q-learning on the premises of the builtin ``robot_obstacle_avoidance``
 rule base (three distances, Near/Far: "the same rule-base" as wall following) with, as the
@@ -125,7 +125,7 @@ def study(seeds: list[int], episodes: int, n_after: int, robot: RobotParams | No
 @reproduction(
     "robot_obstacle_avoidance",
     "Robot obstacle avoidance and goal seeking without prior knowledge (Figs. 9-12)",
-    "001_cb19c0bb2a8fe72a.txt",
+    "cherroun2012",
     "Cherroun & Boumehraz 2012, §III.C, eq. 13, Figs. 9-12",
 )
 def run(ctx: ReproContext) -> Findings:

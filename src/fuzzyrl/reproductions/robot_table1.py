@@ -1,4 +1,4 @@
-"""Seed 001 Table I and Figs. 1–2: tabular Q-learning goal seeking, episodes to learn.
+"""Cherroun & Boumehraz 2012 Table I and Figs. 1–2: tabular Q-learning goal seeking, episodes to learn.
 
 The robot learns to reach the target of the open field with Q-learning over the sectors of
 E_ang × E_pos (:mod:`fuzzyrl.envs.robot.sectors`) for the four state/action sets of Table I:
@@ -144,7 +144,7 @@ def _fmt(ci: Interval) -> str:
 @reproduction(
     "robot_table1",
     "Robot goal seeking with tabular Q-learning: episodes to learn (Table I)",
-    "001_cb19c0bb2a8fe72a.txt",
+    "cherroun2012",
     "Cherroun & Boumehraz 2012, §II.B, eq. 7, Table I, Figs. 1-2",
 )
 def run(ctx: ReproContext) -> Findings:

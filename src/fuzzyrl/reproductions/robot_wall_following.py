@@ -1,4 +1,4 @@
-"""Seed 001 §III.B, Figs. 7–8: wall following with imprecise knowledge, improved by FQL.
+"""Cherroun & Boumehraz 2012 §III.B, Figs. 7–8: wall following with imprecise knowledge, improved by FQL.
 
 The hand-written controller is the builtin ``robot_wall_following`` rule base, transcribed
 from Table III (it follows a wall on the robot's left; see the FCL header for the cells we
@@ -89,7 +89,7 @@ def _collided(summary: dict[str, Any], shapes: tuple[str, ...] = SHAPES) -> int:
 @reproduction(
     "robot_wall_following",
     "Robot wall following: hand-written fuzzy rules vs fuzzy Q-learning (Figs. 7-8)",
-    "001_cb19c0bb2a8fe72a.txt",
+    "cherroun2012",
     "Cherroun & Boumehraz 2012, §III.B, eq. 12, Table III, Figs. 6-8",
 )
 def run(ctx: ReproContext) -> Findings:

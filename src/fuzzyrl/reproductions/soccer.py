@@ -1,4 +1,4 @@
-"""Costello (2007, seed 003 §4.2.5–4.2.6, Figs. 11–12): an RL player in Simple Soccer.
+"""Costello (2007 §4.2.5–4.2.6, Figs. 11–12): an RL player in Simple Soccer.
 
 The red team's four field players share one decision point (their message handler) against
 Buckland's scripted blue team.  For each policy we play until a number of goals (both
@@ -120,7 +120,7 @@ class LearnerMatch:
 @reproduction(
     "soccer",
     "Simple Soccer: an RL player against Buckland's scripted team (conceded-to-scored ratios)",
-    "003_671f52cc3fd43305.txt",
+    "costello2007",
     "Costello 2007 §4.2.5–4.2.6, Figs. 11–12; Buckland 2005 ch. 4",
 )
 def run(ctx: ReproContext) -> Findings:

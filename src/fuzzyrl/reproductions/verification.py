@@ -1,4 +1,4 @@
-"""Verification mode (seed 003 §3.3.2, Figs. 5–6): two Q-learners, one fixed random script.
+"""Verification mode (Costello 2007 §3.3.2, Figs. 5–6): two Q-learners, one fixed random script.
 
 Costello checked his C++ Q-learner against Poole's Java one on GridWorld with the control
 noise and the random restarts removed, and every remaining random draw — explore or
@@ -137,7 +137,7 @@ def _diff(a: np.ndarray, b: np.ndarray) -> float:
 @reproduction(
     "verification",
     "Verification: fuzzyrl's Q-learner and an independent one, fed one fixed random script, agree exactly",
-    "003_671f52cc3fd43305.txt",
+    "costello2007",
     "Costello 2007 §3.3.2, Figs. 5–6",
 )
 def run(ctx: ReproContext) -> Findings:

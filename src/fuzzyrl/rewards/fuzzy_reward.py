@@ -1,6 +1,6 @@
 """Fuzzy reward function: a fuzzy system over state variables as the reinforcement function.
 
-Zhai et al. (IMECS 2009, seed 000 §II.A): "the state vector in reinforcement learning is
+Zhai et al. (IMECS 2009 §II.A): "the state vector in reinforcement learning is
 regarded as the input vector of the fuzzy inference system ... and the reward signal r is
 seen as the output".  :class:`FuzzyReward` is that function as a plain callable
 ``reward(obs, info) -> float`` (or an array for a batch of observations);

@@ -1,6 +1,6 @@
 """Mazes that change while the agent learns: Sutton & Barto's blocking and shortcut mazes.
 
-The survey (seed 002 §4.3) says Dyna-Q+'s exploration bonus "renders the algorithm
+The survey (§4.3) says Dyna-Q+'s exploration bonus "renders the algorithm
 sensitive to possible structural changes taking place in the world"; Sutton (1990) showed
 it on two 6 × 9 mazes whose wall moves after a fixed number of steps (Sutton & Barto 1998
 §9.3, Figs. 9.6–9.7; 2018 §8.3, Examples 8.2–8.3).  :class:`ChangingMaze` is a
@@ -82,7 +82,7 @@ class ChangingMaze(MazeWorld):
     R. Sutton, *Integrated architectures for learning, planning and reacting based on
     approximating dynamic programming*, ICML 1990.  R. Sutton and A. Barto, *Reinforcement
     Learning: An Introduction*, 1998 §9.3 Figs. 9.6–9.7; 2018 §8.3 Examples 8.2–8.3.
-    Seed 002 §4.3 (Dyna-Q+).
+    RL survey §4.3 (Dyna-Q+).
 
     ## Version History
     - v0: initial version.

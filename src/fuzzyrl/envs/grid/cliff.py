@@ -1,4 +1,4 @@
-"""CliffWorld: Sutton & Barto's cliff-walking task (Example 6.6), as in seed 003 §3.2."""
+"""CliffWorld: Sutton & Barto's cliff-walking task (Example 6.6), as in Costello 2007 §3.2."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ def _cliff_tables(is_slippery: bool) -> tuple[TransitionTables, np.ndarray]:
 class CliffWorld(GridWorldEnv):
     """
     The cliff-walking grid world of Sutton & Barto (1998, Example 6.6), used by Costello
-    (2007, seed 003 §3.2) to verify a Q-learner before the soccer game.
+    (2007 §3.2) to verify a Q-learner before the soccer game.
 
     ## Description
     A 4 × 12 grid.  The agent starts in the bottom-left cell and must reach the bottom-right

@@ -1,4 +1,4 @@
-"""The maze world of the survey's Figure 1 (seed 002 §2): barriers, one destination,
+"""The maze world of the survey's Figure 1 (§2): barriers, one destination,
 relocation on arrival, delayed or immediate reinforcement."""
 
 from __future__ import annotations
@@ -155,7 +155,7 @@ def maze_tables(labels: np.ndarray, scheme: str, goal_mode: str = "relocate") ->
 
 class MazeWorld(GridWorldEnv):
     """
-    The maze world of Figure 1 of the survey (seed 002 §2): a robot on a grid learns the
+    The maze world of Figure 1 of the survey (§2): a robot on a grid learns the
     shortest paths to a destination under delayed or immediate reinforcement.
 
     ## Description
@@ -184,7 +184,7 @@ class MazeWorld(GridWorldEnv):
     ```
 
     Also shipped: `"dyna"`, Sutton's (1990) 6 × 9 Dyna maze with `S` and `D` (the survey's
-    Dyna-Q+ discussion, seed 002 §4.3).  `map` may also be the text of a map.
+    Dyna-Q+ discussion, RL survey §4.3).  `map` may also be the text of a map.
 
     ## Action Space
     `Discrete(4)`, in the survey's order:
@@ -233,7 +233,7 @@ class MazeWorld(GridWorldEnv):
     | `goal_mode` | `"relocate"` | `"relocate"` (continuing) or `"terminate"` (episodic) |
 
     ## References
-    *Reinforcement Learning: Architectures and Algorithms* (seed 002), §2 and Figure 1;
+    *Reinforcement Learning: Architectures and Algorithms* (survey), §2 and Figure 1;
     delayed reinforcement and dynamic programming, §4.3.  R. Sutton, *Integrated
     architectures for learning, planning and reacting based on approximating dynamic
     programming*, ICML 1990 (the Dyna maze).

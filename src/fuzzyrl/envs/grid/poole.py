@@ -1,4 +1,4 @@
-"""Poole's GridWorld: David Poole's Java Q-learning demo, as described in seed 003 §3.3.1."""
+"""Poole's GridWorld: David Poole's Java Q-learning demo, as described in Costello 2007 §3.3.1."""
 
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def _poole_tables(noise: float, random_restarts: bool) -> tuple[TransitionTables
 
 class PooleGridWorld(GridWorldEnv):
     """
-    David Poole's GridWorld, the Java Q-learning demonstration that Costello (2007, seed 003
+    David Poole's GridWorld, the Java Q-learning demonstration that Costello (2007
     §3.3) used to debug and verify his learner.
 
     ## Description

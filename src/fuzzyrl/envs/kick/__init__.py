@@ -1,4 +1,4 @@
-"""The RoboCup 2D kick task (seed 000 §III): Soccer Server ball and kick model, the kick
+"""The RoboCup 2D kick task (Zhai et al. 2009 §III): Soccer Server ball and kick model, the kick
 task env, an expert-rule kicker and a small goal-difference game."""
 
 from __future__ import annotations

@@ -80,7 +80,7 @@ def kick_outcome_features(obs: Any, info: dict[str, Any]) -> dict[str, Any]:
 
 class RoboCupKickEnv(WindowedEnv[Any, Any]):
     """
-    The RoboCup 2D kick task of Zhai et al. (IMECS 2009, seed 000 §III): one kick seldom
+    The RoboCup 2D kick task of Zhai et al. (IMECS 2009 §III): one kick seldom
     reaches the desired speed, so the player plans a short sequence of kicks, each from the
     state of the current cycle, on the Soccer Server's ball and kick model (rcssserver
     19.0.0 defaults, :mod:`fuzzyrl.envs.kick.server`).

@@ -1,4 +1,4 @@
-"""Kickers for the kick task: expert rules (seed 000 §IV, Fig. 5).
+"""Kickers for the kick task: expert rules (Zhai et al. 2009 §IV, Fig. 5).
 
 The paper's opponent team kicks "by expert experience" and gives no rules; fuzzyrl's
 :class:`ExpertKicker` has two plans:

@@ -1,4 +1,4 @@
-"""A small two-team goal-difference game over the kick task (seed 000 §IV, Fig. 5; fuzzyrl's).
+"""A small two-team goal-difference game over the kick task (Zhai et al. 2009 §IV, Fig. 5; fuzzyrl's).
 
 The paper plays full Soccer Server matches between a team whose players kick with the
 learned policy and a team kicking by expert rules, and plots the average goal difference.

@@ -1,6 +1,6 @@
 """The kick task's discretization: 20 points of the kickable area and coarse velocity grades.
 
-Zhai et al. (seed 000 §III.B) take TsinghuAeolus's idea: the ball–player distance in the
+Zhai et al. (2009 §III.B) take TsinghuAeolus's idea: the ball–player distance in the
 kickable region has 5 grades and the relative angle 4 grades, "ang = (−180°, −90°, 90°,
 180°)" (garbled: −180° and 180° are one direction).  fuzzyrl reads those numbers as the
 edges of 4 angle sectors with the missing 0° — sectors [−180°, −90°), [−90°, 0°), [0°, 90°),

@@ -1,4 +1,4 @@
-"""Kick commands the kick task's actions stand for (seed 000 §III.B, fuzzyrl's construction).
+"""Kick commands the kick task's actions stand for (Zhai et al. 2009 §III.B, fuzzyrl's construction).
 
 * :func:`kick_to_point`: the ``(power, direction)`` that puts the ball on a target point at
   the next cycle when there is no noise.  The ball moves by its velocity after the kick, so

@@ -1,7 +1,7 @@
 """Every noiseless kick plan of a few kicks, and which plan a reward makes best (fuzzyrl's check).
 
 A reward function is only as good as its optimum.  R-learning maximizes the average reward
-per step, so on the kick task (seed 000 §III) a reward "works for" the task when, from each
+per step, so on the kick task (Zhai et al. 2009 §III) a reward "works for" the task when, from each
 start, the plan with the best reward per step is a successful kick.  This module lists, for
 each start ball, every action sequence of the kick env (:class:`~fuzzyrl.envs.kick.env.RoboCupKickEnv`,
 noise off) that ends the episode within ``max_kicks`` kicks — the final kick, or an

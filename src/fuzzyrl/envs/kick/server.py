@@ -1,6 +1,6 @@
 """The Soccer Server's ball and kick model (rcssserver 19.0.0 defaults), batched over NumPy arrays.
 
-Zhai et al. (IMECS 2009, seed 000 §III.A, eqs. 7–11) plan kicks with the Soccer Server's
+Zhai et al. (IMECS 2009 §III.A, eqs. 7–11) plan kicks with the Soccer Server's
 ball model; this module is that model, written from the formulas of rcssserver 19.0.0
 (``Player::kick`` in ``src/player.cpp``, ``MPObject::_inc`` and ``MPObject::noise`` in
 ``src/object.cpp``, defaults from ``src/serverparam.cpp``).  Post collisions, wind (off by

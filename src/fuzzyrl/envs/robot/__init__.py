@@ -1,4 +1,4 @@
-"""Mobile robot navigation (seed 001, Cherroun & Boumehraz 2012): a 2-D disc robot with three
+"""Mobile robot navigation (Cherroun & Boumehraz 2012): a 2-D disc robot with three
 distance sensors, worlds of walls and obstacles, and the navigation tasks as Gymnasium envs.
 
 * :mod:`~fuzzyrl.envs.robot.geometry` — segments, circles, vectorized ray casting;

@@ -1,4 +1,4 @@
-"""The shared core of the robot navigation envs (seed 001): world, body, episodes, pictures.
+"""The shared core of the robot navigation envs (Cherroun & Boumehraz 2012): world, body, episodes, pictures.
 
 :class:`RobotEnv` owns a :class:`~fuzzyrl.envs.robot.worlds.Scenario`, a
 :class:`~fuzzyrl.envs.robot.robot.Body` and the episode bookkeeping; each task (goal

@@ -1,4 +1,4 @@
-"""Goal seeking (seed 001 §II.B and §III.A): reach the target, tabular or continuous."""
+"""Goal seeking (Cherroun & Boumehraz 2012 §II.B and §III.A): reach the target, tabular or continuous."""
 
 from __future__ import annotations
 
@@ -57,7 +57,7 @@ class _GoalSeeking(RobotEnv):
 
 class RobotGoalSeekingDiscrete(_GoalSeeking):
     """
-    Goal seeking with tabular Q-learning: Cherroun & Boumehraz (2012, seed 001) §II.B, Table I.
+    Goal seeking with tabular Q-learning: Cherroun & Boumehraz (2012) §II.B, Table I.
 
     ## Description
     A disc robot (radius 0.2 m) in a 10 × 10 m field walled all round must reach the target
@@ -88,7 +88,7 @@ class RobotGoalSeekingDiscrete(_GoalSeeking):
     heading; or `reset(options={"pose": (x, y, heading)})`.
 
     ## Rewards
-    Seed 001 eq. 7: +4 target reached; −3 collision; +3 E_pos decreases and |E_ang| ≤ 5°;
+    Cherroun & Boumehraz 2012 eq. 7: +4 target reached; −3 collision; +3 E_pos decreases and |E_ang| ≤ 5°;
     +2 E_pos and |E_ang| decrease; −1 E_pos decreases, |E_ang| does not; −2 E_pos does not
     decrease.  `reward_mode="end"` keeps only the +4 and −3 (0 on every other step).
 
@@ -117,7 +117,7 @@ class RobotGoalSeekingDiscrete(_GoalSeeking):
 
     ## References
     L. Cherroun, M. Boumehraz, *Q-learning and fuzzy Q-learning for mobile robot navigation*,
-    IJSEI 1(2), 2012 (seed 001) §II.B, eq. 7, Table I.
+    IJSEI 1(2), 2012, §II.B, eq. 7, Table I.
 
     ## Version History
     - v0: initial version.
@@ -149,12 +149,12 @@ class RobotGoalSeekingDiscrete(_GoalSeeking):
 
 class RobotGoalSeeking(_GoalSeeking):
     """
-    Goal seeking with a continuous steering angle (for fuzzy Q-learning): seed 001 §III.A.
+    Goal seeking with a continuous steering angle (for fuzzy Q-learning): Cherroun & Boumehraz 2012 §III.A.
 
     ## Description
     The world, robot and reward of `RobotGoalSeekingDiscrete`, but the robot observes
     E_pos and E_ang themselves and steers continuously (the output of the goal-seeking
-    fuzzy controller, Fig. 3 of seed 001).  Speed is constant (0.4 m/s, 0.5 s steps).
+    fuzzy controller, Fig. 3 of Cherroun & Boumehraz 2012).  Speed is constant (0.4 m/s, 0.5 s steps).
 
     ## Action Space
     `Box(-π/4, π/4, (1,), float64)`: the steering angle, the heading change over one step
@@ -168,7 +168,7 @@ class RobotGoalSeeking(_GoalSeeking):
     `reset(options={"pose": (x, y, heading)})`.
 
     ## Rewards
-    Seed 001 eq. 7 (see `RobotGoalSeekingDiscrete`).
+    Cherroun & Boumehraz 2012 eq. 7 (see `RobotGoalSeekingDiscrete`).
 
     ## Episode End
     Terminated at the target (E_pos ≤ 0.4 m) or on striking the border.  Registered with
@@ -190,7 +190,7 @@ class RobotGoalSeeking(_GoalSeeking):
     | `render_mode` | `None` | `"ansi"`, `"rgb_array"` or `"human"` (a pygame window) |
 
     ## References
-    Cherroun & Boumehraz, IJSEI 2012 (seed 001) §III.A, Figs. 3–5.
+    Cherroun & Boumehraz, IJSEI 2012, §III.A, Figs. 3–5.
 
     ## Version History
     - v0: initial version.

@@ -1,4 +1,4 @@
-"""Obstacle avoidance and goal seeking (seed 001 §III.C), and the goal-seeking blend.
+"""Obstacle avoidance and goal seeking (Cherroun & Boumehraz 2012 §III.C), and the goal-seeking blend.
 
 :class:`RobotObstacleAvoidance` is the world; :class:`GoalSeekingBlend` is the robot's
 prior goal-seeking behaviour fused with the learned avoidance behaviour.  The paper learns
@@ -38,7 +38,7 @@ __all__ = ["GoalSeekingBlend", "RobotObstacleAvoidance", "far_membership"]
 
 class RobotObstacleAvoidance(RobotEnv):
     """
-    Obstacle avoidance and goal seeking: Cherroun & Boumehraz (2012, seed 001) §III.C.
+    Obstacle avoidance and goal seeking: Cherroun & Boumehraz (2012) §III.C.
 
     ## Description
     A disc robot (radius 0.2 m) must reach a target through obstacles without touching
@@ -59,7 +59,7 @@ class RobotObstacleAvoidance(RobotEnv):
     Uniform in the scenario's start boxes; or `reset(options={"pose": (x, y, heading)})`.
 
     ## Rewards
-    Seed 001 eq. 13: −4 on a collision; −1 if a distance decreased and is below the safety
+    Cherroun & Boumehraz 2012 eq. 13: −4 on a collision; −1 if a distance decreased and is below the safety
     distance `safety` (0.5 m); 0 otherwise.
 
     ## Episode End
@@ -81,7 +81,7 @@ class RobotObstacleAvoidance(RobotEnv):
 
     ## References
     L. Cherroun, M. Boumehraz, *Q-learning and fuzzy Q-learning for mobile robot navigation*,
-    IJSEI 1(2), 2012 (seed 001) §III.C, eq. 13, Figs. 9–12.
+    IJSEI 1(2), 2012, §III.C, eq. 13, Figs. 9–12.
 
     ## Version History
     - v0: initial version.

@@ -1,4 +1,4 @@
-"""The reinforcement signals of seed 001 (Cherroun & Boumehraz 2012), as pure functions.
+"""The reinforcement signals of Cherroun & Boumehraz 2012, as pure functions.
 
 * :func:`goal_seeking_reward` — eq. 7, checked in this order: ``+4`` the target is
   reached; ``−3`` a collision; ``+3`` E_pos decreases and E_ang "= 0", which we read as
@@ -22,7 +22,7 @@ def goal_seeking_reward(
     reached: bool, collided: bool, e_pos0: float, e_pos1: float, e_ang0: float, e_ang1: float,
     angle_tolerance: float,
 ) -> float:
-    """Seed 001 eq. 7 for a step from errors ``(e_pos0, e_ang0)`` to ``(e_pos1, e_ang1)``."""
+    """Cherroun & Boumehraz 2012 eq. 7 for a step from errors ``(e_pos0, e_ang0)`` to ``(e_pos1, e_ang1)``."""
     if reached:
         return 4.0
     if collided:
@@ -37,7 +37,7 @@ def goal_seeking_reward(
 
 
 def wall_following_reward(collided: bool, distances: np.ndarray, d_min: float) -> float:
-    """Seed 001 eq. 12 with the sensor readings after the step."""
+    """Cherroun & Boumehraz 2012 eq. 12 with the sensor readings after the step."""
     if collided:
         return -2.0
     if float(distances.min()) < d_min:
@@ -46,7 +46,7 @@ def wall_following_reward(collided: bool, distances: np.ndarray, d_min: float) -
 
 
 def obstacle_avoidance_reward(collided: bool, before: np.ndarray, after: np.ndarray, safety: float) -> float:
-    """Seed 001 eq. 13 with the sensor readings before and after the step."""
+    """Cherroun & Boumehraz 2012 eq. 13 with the sensor readings before and after the step."""
     if collided:
         return -4.0
     if bool(np.any((after < before) & (after < safety))):

@@ -1,4 +1,4 @@
-"""The robot of seed 001: a disc on a 2-D plane with a heading, three distance sensors,
+"""The robot of Cherroun & Boumehraz 2012: a disc on a 2-D plane with a heading, three distance sensors,
 and its errors to the target.
 
 Kinematics (one step of ``dt`` seconds, a unicycle): the steering angle ``α`` (radians,
@@ -12,14 +12,14 @@ A move that would bring the disc (radius ``radius``) closer than ``radius`` to a
 obstacle is a **collision**: the robot stays where it was (with its new heading).  A step
 is at most ``2·radius`` long (checked at construction), so no wall can be jumped over.
 
-Sensors (seed 001 §III.B: "the distances between the robot and the obstacle in three
+Sensors (Cherroun & Boumehraz 2012 §III.B: "the distances between the robot and the obstacle in three
 directions"): front (0), right (−π/2) and left (+π/2) of the heading.  By default each is
 one ray along its direction, as the paper says; ``sensor_rays > 1`` makes each a cone of
 that many rays spread evenly over ``±sensor_cone`` about its direction (a wider sensor,
 e.g. ``sensor_rays=5, sensor_cone=π/4``), which reads the smallest ray distance.  Readings
 are measured from the robot's edge (ray distance − radius) and clipped to ``[0, max_range]``.
 
-Errors (seed 001 §II.B): ``E_pos`` is the distance from the robot's centre to the target;
+Errors (Cherroun & Boumehraz 2012 §II.B): ``E_pos`` is the distance from the robot's centre to the target;
 ``E_ang`` the angle from the heading to the direction of the target, wrapped to
 ``[−π, π)`` (positive = target on the left).
 """

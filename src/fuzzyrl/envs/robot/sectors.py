@@ -1,4 +1,4 @@
-"""The discretized goal-seeking state of seed 001 §II.B (Table I): sectors of E_ang × E_pos.
+"""The discretized goal-seeking state of Cherroun & Boumehraz 2012 §II.B (Table I): sectors of E_ang × E_pos.
 
 "The space around the robot is divided into sectors according to the angle between the
 robot and the target (E_ang) and the distance between them (E_pos)."  The paper gives the

@@ -1,4 +1,4 @@
-"""Wall following (seed 001 §III.B): keep along a wall on the left without touching it."""
+"""Wall following (Cherroun & Boumehraz 2012 §III.B): keep along a wall on the left without touching it."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def command_steer_speed(action: Any) -> tuple[float, float]:
 
 class RobotWallFollowing(RobotEnv):
     """
-    Wall following with three distance sensors: Cherroun & Boumehraz (2012, seed 001) §III.B.
+    Wall following with three distance sensors: Cherroun & Boumehraz (2012) §III.B.
 
     ## Description
     A disc robot (radius 0.2 m) starts beside a wall, the wall on its left (as the paper's
@@ -53,7 +53,7 @@ class RobotWallFollowing(RobotEnv):
     wall's direction; or `reset(options={"pose": (x, y, heading)})`.
 
     ## Rewards
-    Seed 001 eq. 12: −2 on a collision; −1 if any distance < `d_min` (0.25 m); 0 otherwise.
+    Cherroun & Boumehraz 2012 eq. 12: −2 on a collision; −1 if any distance < `d_min` (0.25 m); 0 otherwise.
 
     ## Episode End
     Terminated on a collision (unless `terminate_on_collision=False`, when the robot stays
@@ -74,7 +74,7 @@ class RobotWallFollowing(RobotEnv):
 
     ## References
     L. Cherroun, M. Boumehraz, *Q-learning and fuzzy Q-learning for mobile robot navigation*,
-    IJSEI 1(2), 2012 (seed 001) §III.B, eq. 12, Figs. 6–8.
+    IJSEI 1(2), 2012, §III.B, eq. 12, Figs. 6–8.
 
     ## Version History
     - v0: initial version.

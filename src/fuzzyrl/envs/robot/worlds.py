@@ -1,4 +1,4 @@
-"""The robot's worlds (scenarios), named after the figures of seed 001 (Cherroun & Boumehraz 2012).
+"""The robot's worlds (scenarios), named after the figures of Cherroun & Boumehraz 2012.
 
 A :class:`Scenario` is a rectangular field ``[0, width] × [0, height]`` whose border is a
 wall (so "striking the limits of its environment" is a collision), inner walls (segments)
@@ -7,7 +7,7 @@ from (each with a heading range).  Coordinates are metres, headings radians (0 =
 counter-clockwise).
 
 ========================  ==========================================================  ===========
-name                      what it is                                                  seed 001
+name                      what it is                                                  Cherroun & Boumehraz 2012
 ========================  ==========================================================  ===========
 ``open_field``            10 × 10 m, target at (7, 7), starts anywhere                Figs. 1, 4
 ``obstacle_field``        10 × 10 m, round and box obstacles, target at (8.5, 8.5)    Figs. 9, 10

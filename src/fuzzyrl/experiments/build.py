@@ -1,0 +1,161 @@
+"""Building what an experiment config names: its env (with the fuzzy reward wrapper), its
+learner, and the options ``learn()`` is driven with.
+
+:func:`check_buildable` builds them once when a config is read
+(:func:`fuzzyrl.experiments.config.parse_config`), so a mistake — an unknown env id, a bad
+env or agent parameter, a learner given a world it cannot handle (checked against the
+learner's :attr:`~fuzzyrl.agents.contract.Learner.accepts` before it is built), a fuzzy
+reward whose FCL file does not fit — is reported with the key it came from, never inside a
+worker.  The runner (:mod:`fuzzyrl.experiments.runner`) builds the same way for every run.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from fuzzyrl.errors import ConfigError, FuzzyRLError
+from fuzzyrl.experiments.estimate import agent_bytes
+
+if TYPE_CHECKING:
+    from fuzzyrl.experiments.config import ExperimentConfig
+
+
+def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
+    """The training env of ``cfg`` (with the fuzzy reward wrapper when configured)."""
+    import fuzzyrl
+
+    env = fuzzyrl.make(cfg.env["id"], **cfg.env["kwargs"])
+    if with_reward and cfg.reward.get("kind") == "fuzzy":
+        env = _fuzzy_reward(env, cfg.reward)
+    return env
+
+
+def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
+    """Wrap ``env`` with ``fuzzyrl.rewards.FuzzyRewardWrapper`` over the FCL system; the
+    FCL file's inputs must be exactly the keys of ``reward.inputs``."""
+    from fuzzyrl.experiments.expressions import compile_expression
+    from fuzzyrl.fuzzy.fcl import read_fcl
+    from fuzzyrl.rewards import FuzzyRewardWrapper
+
+    system = read_fcl(Path(reward["fcl"]))
+    if isinstance(system, dict):
+        if len(system) != 1:
+            raise ConfigError(
+                f"reward.fcl = {reward['fcl']!r} holds {len(system)} function blocks; "
+                "use a file with one"
+            )
+        system = next(iter(system.values()))
+    spec = reward["inputs"]
+    missing = [n for n in system.input_names if n not in spec]
+    unknown = [k for k in spec if k not in system.input_names]
+    if missing or unknown:
+        raise ConfigError(
+            f"reward.inputs names {sorted(spec)}; the FCL file {reward['fcl']} has the inputs "
+            f"{list(system.input_names)}" + (f" (missing: {', '.join(missing)})" if missing else "")
+        )
+    exprs = {k: compile_expression(v if isinstance(v, str) else f"obs[{int(v)}]") for k, v in spec.items()}
+
+    def features(obs: Any, info: Any = None) -> dict[str, Any]:
+        o = np.asarray(obs)
+        values = {}
+        for k, f in exprs.items():
+            try:
+                values[k] = f(o, info)
+            except ConfigError as exc:
+                raise ConfigError(f"reward.inputs.{k}: {exc}") from None
+        return values
+
+    kwargs: dict[str, Any] = {"mode": reward["mode"], "weight": reward.get("weight", 1.0)}
+    if reward.get("output") is not None:
+        kwargs["output"] = reward["output"]
+    return FuzzyRewardWrapper(env, system, features=features, **kwargs)
+
+
+def build_agent(cfg: ExperimentConfig, env: Any, seed: int) -> Any:
+    """A fresh agent of ``cfg`` on ``env`` seeded with ``seed``."""
+    from fuzzyrl.agents.registry import make_agent
+
+    return make_agent(cfg.agent["name"], env, seed=seed, **cfg.agent_params)
+
+
+def learn_options(agent: Any, cfg: ExperimentConfig) -> dict[str, Any]:
+    """``learn()``'s ``fast_path`` for learners that have a compiled loop (the tabular ones);
+    ``budget.fast_path = true/false`` with any other learner is a ConfigError."""
+    value = cfg.budget["fast_path"]
+    if "fast_path" in inspect.signature(agent.learn).parameters:
+        return {"fast_path": None if value == "auto" else bool(value)}
+    if value != "auto":
+        raise ConfigError(
+            f"'budget.fast_path' = {str(value).lower()}: {type(agent).__name__} has no compiled loop; "
+            'leave it "auto"'
+        )
+    return {}
+
+
+def check_world(cfg: ExperimentConfig, env: Any, where: str) -> None:
+    """Refuse a learner given a world it cannot handle, naming the learner, the space and
+    what the learner accepts (before the learner is built)."""
+    from fuzzyrl.agents.registry import agent_class
+
+    name = cfg.agent["name"]
+    cls: Any = agent_class(name)
+    check = getattr(cls, "check_spaces", None)
+    if check is not None:
+        check(env.observation_space, env.action_space,
+              f"{where}: [agent] name = {name!r} with env.id = {cfg.env['id']!r}")  # fmt: skip
+
+
+def check_buildable(cfg: ExperimentConfig) -> int:
+    """Build the env and the agent once, so a bad env id, env kwarg or agent parameter is
+    reported now, with the key it came from, rather than inside a worker; with a fuzzy
+    reward also read the FCL file and take one step through the reward wrapper (inputs,
+    output, weight).  Returns the agent's array bytes (for the disk estimate)."""
+    where = cfg.source + (f" (sweep point {cfg.variant})" if cfg.variant else "")
+    try:
+        env = build_env(cfg, with_reward=False)
+    except FuzzyRLError as exc:
+        raise ConfigError(f"{where}: env.id = {cfg.env['id']!r}: {exc}") from None
+    except Exception as exc:  # gymnasium raises TypeError etc. for bad kwargs
+        raise ConfigError(
+            f"{where}: env = {cfg.env!r} cannot be built: {type(exc).__name__}: {exc}"
+        ) from None
+    try:
+        check_world(cfg, env, where)
+        size = _agent_size(cfg, env, where)
+    finally:
+        env.close()
+    if cfg.reward.get("kind") == "fuzzy":
+        _check_reward(cfg, where)
+    return size
+
+
+def _agent_size(cfg: ExperimentConfig, env: Any, where: str) -> int:
+    """Build the agent once (its parameters and ``budget.fast_path`` checked); its array bytes."""
+    try:
+        agent = build_agent(cfg, env, seed=cfg.seeds[0])
+        learn_options(agent, cfg)
+        return agent_bytes(agent)
+    except FuzzyRLError as exc:
+        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {exc}") from None
+    except TypeError as exc:
+        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {exc}") from None
+
+
+def _check_reward(cfg: ExperimentConfig, where: str) -> None:
+    """Build the fuzzy reward wrapper and take one step with it (a seeded random action)."""
+    try:
+        env = build_env(cfg)
+    except FuzzyRLError as exc:
+        raise ConfigError(f"{where}: [reward]: {exc}") from None
+    try:
+        env.action_space.seed(0)
+        env.reset(seed=0)
+        env.step(env.action_space.sample())
+    except FuzzyRLError as exc:
+        raise ConfigError(f"{where}: [reward] at the first step: {exc}") from None
+    finally:
+        env.close()
