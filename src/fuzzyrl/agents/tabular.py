@@ -28,11 +28,11 @@ from fuzzyrl.agents import fast
 from fuzzyrl.agents.callbacks import BaseCallback
 from fuzzyrl.agents.exploration import Exploration, RandomStream, make_exploration
 from fuzzyrl.agents.inputs import DiscreteIndexer, discrete_indexer
-from fuzzyrl.agents.interaction import InteractiveAgent
+from fuzzyrl.agents.interaction import InteractiveAgent, bar_kind
 from fuzzyrl.agents.seeding import AgentSeeds, make_seeds
 from fuzzyrl.agents.step_size import StepSize, VisitCountStepSize, make_step_size
 from fuzzyrl.agents.streams import UniformBlock
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ConfigError, SaveFileError
 
 
 def _defined_in(cls: type, name: str) -> type:
@@ -244,7 +244,7 @@ class TabularAgent(InteractiveAgent):
         if use_fast and reason is not None:
             raise ConfigError(f"{type(self).__name__}.learn: fast_path=True is not possible: {reason}")
         self._world = world if use_fast else None
-        self._run_chunks(n, max_eps, cb, progress_bar and total_timesteps is not None)
+        self._run_chunks(n, max_eps, cb, bar_kind(progress_bar, total_timesteps))
         return self
 
     def _learn_chunk(self, n_steps: int, max_episodes: int, cb: BaseCallback | None) -> bool:
@@ -493,13 +493,15 @@ class TabularAgent(InteractiveAgent):
         return save_agent(self, path)
 
     @classmethod
-    def load(cls, path: str | Path, env: Any = None) -> TabularAgent:
-        """Rebuild an agent saved by :meth:`save`, attached to ``env`` if given."""
+    def load(cls, path: str | Path, env: Any = None, limits: Any = None) -> TabularAgent:
+        """Rebuild an agent saved by :meth:`save`, attached to ``env`` if given.  The file is
+        untrusted input: every value is checked against the agent's spaces, and reading is
+        bounded by ``limits`` (a :class:`fuzzyrl.savefile.LoadLimits`; default its defaults)."""
         from fuzzyrl.agents.save import load_agent
 
-        agent = load_agent(path, env=env)
+        agent = load_agent(path, env=env, limits=limits)
         if not isinstance(agent, cls):
-            raise ConfigError(f"{path}: holds a {type(agent).__name__}, not a {cls.__name__}")
+            raise SaveFileError(f"{path}: holds a {type(agent).__name__}, not a {cls.__name__}")
         return agent
 
     def __repr__(self) -> str:

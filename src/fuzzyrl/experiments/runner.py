@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ConfigError, SaveFileError
 from fuzzyrl.experiments import checkpoint, store
 from fuzzyrl.experiments.config import ExperimentConfig
 
@@ -63,20 +63,13 @@ def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
 
 
 def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
-    """Wrap ``env`` with ``fuzzyrl.rewards.FuzzyRewardWrapper`` over the FCL system."""
-    import importlib
-    import inspect
-
-    try:
-        fuzzy = importlib.import_module("fuzzyrl.fuzzy")
-        rewards = importlib.import_module("fuzzyrl.rewards")
-    except ImportError as exc:
-        raise ConfigError(
-            f"reward.kind = 'fuzzy' needs fuzzyrl.fuzzy and fuzzyrl.rewards ({exc})"
-        ) from None
+    """Wrap ``env`` with ``fuzzyrl.rewards.FuzzyRewardWrapper`` over the FCL system; the
+    FCL file's inputs must be exactly the keys of ``reward.inputs``."""
     from fuzzyrl.experiments.expressions import compile_expression
+    from fuzzyrl.fuzzy.fcl import read_fcl
+    from fuzzyrl.rewards import FuzzyRewardWrapper
 
-    system = fuzzy.read_fcl(reward["fcl"])
+    system = read_fcl(Path(reward["fcl"]))
     if isinstance(system, dict):
         if len(system) != 1:
             raise ConfigError(
@@ -85,24 +78,29 @@ def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
             )
         system = next(iter(system.values()))
     spec = reward["inputs"]
-    exprs = {k: (compile_expression(v) if isinstance(v, str) else None) for k, v in spec.items()}
+    missing = [n for n in system.input_names if n not in spec]
+    unknown = [k for k in spec if k not in system.input_names]
+    if missing or unknown:
+        raise ConfigError(
+            f"reward.inputs names {sorted(spec)}; the FCL file {reward['fcl']} has the inputs "
+            f"{list(system.input_names)}" + (f" (missing: {', '.join(missing)})" if missing else "")
+        )
+    exprs = {k: compile_expression(v if isinstance(v, str) else f"obs[{int(v)}]") for k, v in spec.items()}
 
     def features(obs: Any, info: Any = None) -> dict[str, Any]:
         o = np.asarray(obs)
-        return {
-            k: (f(o, info) if f is not None else o[..., int(spec[k])]) for k, f in exprs.items()
-        }
+        values = {}
+        for k, f in exprs.items():
+            try:
+                values[k] = f(o, info)
+            except ConfigError as exc:
+                raise ConfigError(f"reward.inputs.{k}: {exc}") from None
+        return values
 
-    wrapper = rewards.FuzzyRewardWrapper
-    params = inspect.signature(wrapper).parameters
-    kwargs: dict[str, Any] = {"mode": reward["mode"]}
-    if "weight" in params:
-        kwargs["weight"] = reward.get("weight", 1.0)
-    if "output" in params and reward.get("output") is not None:
+    kwargs: dict[str, Any] = {"mode": reward["mode"], "weight": reward.get("weight", 1.0)}
+    if reward.get("output") is not None:
         kwargs["output"] = reward["output"]
-    key = "features" if "features" in params else "inputs"
-    kwargs[key] = features
-    return wrapper(env, system, **kwargs)
+    return FuzzyRewardWrapper(env, system, features=features, **kwargs)
 
 
 def build_agent(cfg: ExperimentConfig, env: Any, seed: int) -> Any:
@@ -195,8 +193,20 @@ class _Budget:
         return None if self.episodes is None else self.episodes - len(agent.episode_returns)
 
 
-def _fast(value: Any) -> bool | None:
-    return None if value == "auto" else bool(value)
+def learn_options(agent: Any, cfg: ExperimentConfig) -> dict[str, Any]:
+    """``learn()``'s ``fast_path`` for learners that have a compiled loop (the tabular ones);
+    ``budget.fast_path = true/false`` with any other learner is a ConfigError."""
+    import inspect
+
+    value = cfg.budget["fast_path"]
+    if "fast_path" in inspect.signature(agent.learn).parameters:
+        return {"fast_path": None if value == "auto" else bool(value)}
+    if value != "auto":
+        raise ConfigError(
+            f"'budget.fast_path' = {str(value).lower()}: {type(agent).__name__} has no compiled loop; "
+            'leave it "auto"'
+        )
+    return {}
 
 
 def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
@@ -213,26 +223,29 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     env, eval_env = build_env(cfg), build_env(cfg, with_reward=False)
     env.reset(seed=0)
     checkpoint.env_state(env)  # fail now, not at the first checkpoint, if it cannot be saved
-    ck = checkpoint.latest(folder) if task.resume else None
+    log = checkpoint.RunLog(folder)
+    ck = None
+    if task.resume:
+        ck = checkpoint.resume(
+            folder, env, _checkpoint_loader(cfg, env, task.seed), log, lambda m: log_line(task.run_id, m, task.quiet)
+        )
     if ck is not None:
-        from fuzzyrl.agents.save import load_agent
-
-        agent = load_agent(ck.agent_path, env=env)
-        checkpoint.restore_env_state(env, ck.state["env"])
-        rows: list[dict[str, Any]] = list(ck.state["rows"])
-        log_line(task.run_id, f"resumed from the checkpoint at step {ck.timesteps:,}", task.quiet)
+        agent, rows = ck.agent, ck.rows
+        log_line(task.run_id, f"resumed from the checkpoint at step {ck.checkpoint.timesteps:,}", task.quiet)
     else:
+        if folder.is_dir():
+            log.start()
         agent = build_agent(cfg, env, task.seed)
         rows = []
         log_line(task.run_id, "started", task.quiet)
-    resumed_at = None if ck is None else ck.timesteps
+    resumed_at = None if ck is None else ck.checkpoint.timesteps
     budget = _Budget(cfg)
-    fast = _fast(cfg.budget["fast_path"])
+    path_kw = learn_options(agent, cfg)
     while not budget.done(agent):
         t0 = agent.num_timesteps
         target = budget.next_boundary(t0)
         agent.learn(
-            total_timesteps=target - t0, total_episodes=budget.episodes_left(agent), fast_path=fast
+            total_timesteps=target - t0, total_episodes=budget.episodes_left(agent), **path_kw
         )
         t = agent.num_timesteps
         finished = budget.done(agent)
@@ -248,7 +261,7 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
             )
         rows.append(metrics_row(agent, cfg, ev))
         if finished or t % budget.every == 0:
-            checkpoint.save(folder, agent, env, {"rows": rows})
+            checkpoint.save(folder, agent, env, log, rows)
         if progress is not None:
             progress(task.run_id, t - t0)
         if task.parent_pid is not None and os.getppid() != task.parent_pid:
@@ -257,6 +270,23 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     env.close()
     eval_env.close()
     return collect(task)
+
+
+def _checkpoint_loader(cfg: ExperimentConfig, env: Any, seed: int) -> Callable[[Path], Any]:
+    """Load a checkpoint's agent, refusing one whose parameters or seed are not the run's own
+    (a tampered checkpoint could otherwise ask for any amount of work per step)."""
+    from fuzzyrl.agents.registry import agent_class
+
+    cls: Any = agent_class(cfg.agent["name"])
+    expected = store.jsonable(build_agent(cfg, env, seed).get_parameters())
+
+    def load(path: Path) -> Any:
+        agent = cls.load(path, env=env)
+        if store.jsonable(agent.get_parameters()) != expected or agent.seeds.entropy != seed:
+            raise SaveFileError(f"{path}: the agent's parameters or seed are not those of this run's config")
+        return agent
+
+    return load
 
 
 def _remove_stale_temporaries(folder: Path) -> None:
@@ -269,6 +299,31 @@ def _remove_stale_temporaries(folder: Path) -> None:
 def q_digest(q_table: np.ndarray) -> str:
     """SHA-256 of the Q-table's bytes (equal digests: bit-identical tables)."""
     return hashlib.sha256(np.ascontiguousarray(q_table, dtype=np.float64).tobytes()).hexdigest()
+
+
+def state_digest(agent: Any) -> str:
+    """SHA-256 of what the agent learned: its Q-table (:func:`q_digest`), or for learners
+    without one every array it holds, by attribute name (lists of arrays and the arrays of
+    objects it holds, such as a multiple-models block, included)."""
+    if isinstance(getattr(agent, "q_table", None), np.ndarray):
+        return q_digest(agent.q_table)
+    h = hashlib.sha256()
+
+    def add(name: str, value: Any, depth: int) -> None:
+        if isinstance(value, np.ndarray) and value.dtype != object:
+            h.update(f"{name}:{value.dtype}:{value.shape};".encode())
+            h.update(np.ascontiguousarray(value).tobytes())
+        elif depth < 2 and isinstance(value, list | tuple):
+            for i, v in enumerate(value):
+                add(f"{name}[{i}]", v, depth + 1)
+        elif depth < 2 and hasattr(value, "__dict__") and not callable(value) and not hasattr(value, "step"):
+            for key, v in sorted(vars(value).items()):
+                add(f"{name}.{key}", v, depth + 1)
+
+    for key, value in sorted(vars(agent).items()):
+        if key != "env":
+            add(key, value, 0)
+    return h.hexdigest()
 
 
 def _summary(task: RunTask, agent: Any, rows: list[dict[str, Any]]) -> dict[str, Any]:
@@ -286,7 +341,7 @@ def _summary(task: RunTask, agent: Any, rows: list[dict[str, Any]]) -> dict[str,
         "final": final,
         "best_eval_return": max(evals) if evals else None,
         "mean_episode_return": float(np.mean(returns)) if returns else None,
-        "q_table_sha256": q_digest(agent.q_table),
+        "q_table_sha256": state_digest(agent),
     }
 
 
@@ -337,16 +392,14 @@ _FILES = (METRICS_CSV, METRICS_PARQUET, AGENT, "episodes.json", "run.json", SUMM
 
 def collect(task: RunTask) -> dict[str, Any]:
     """The finished run's payload: its summary and the bytes of its result files."""
-    import json
+    from fuzzyrl.savefile import parse_json
 
     folder = Path(task.folder)
     files = {n: (folder / n).read_bytes() for n in _FILES if (folder / n).is_file()}
-    return {
-        "run_id": task.run_id,
-        "seed": task.seed,
-        "summary": json.loads(files[SUMMARY]),
-        "files": files,
-    }
+    summary = parse_json(files[SUMMARY], str(folder / SUMMARY))
+    if not isinstance(summary, dict) or not isinstance(summary.get("final"), dict):
+        raise SaveFileError(f"{folder / SUMMARY} is not a run summary; start over with --force")
+    return {"run_id": task.run_id, "seed": task.seed, "summary": summary, "files": files}
 
 
 def deliver(task: RunTask, payload: dict[str, Any]) -> None:
