@@ -9,7 +9,10 @@ from pathlib import Path
 
 import pytest
 
-SRC = Path(__file__).resolve().parents[2] / "src"
+import fuzzyrl
+
+#: the source tree of the fuzzyrl under test (subprocesses import the same one)
+SRC = Path(fuzzyrl.__file__).resolve().parents[1]
 
 BASE = """
 name = "{name}"
@@ -82,16 +85,46 @@ def cli_env() -> dict[str, str]:
     return env
 
 
-def run_cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
-    """``python -m fuzzyrl.experiments.cli ARGS`` in a subprocess."""
+def run_cli(*args: str, timeout: float = 120, file_size: int | None = None) -> subprocess.CompletedProcess[str]:
+    """``python -m fuzzyrl.experiments.cli ARGS`` in a subprocess; ``file_size`` caps the
+    files it may write (``RLIMIT_FSIZE``: writes past it fail as on a full disk)."""
+
+    def limit() -> None:
+        import resource
+        import signal
+
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (file_size, file_size))
+
     return subprocess.run(
         [sys.executable, "-m", "fuzzyrl.experiments.cli", *args],
         capture_output=True,
         text=True,
         env=cli_env(),
         timeout=timeout,
+        preexec_fn=None if file_size is None else limit,
     )
 
 
 def files_under(root: Path) -> list[Path]:
     return sorted(p for p in root.rglob("*") if p.is_file())
+
+
+@pytest.fixture
+def read_only_dir(tmp_path: Path):
+    """A folder nothing can be written into (chmod for users, ``chattr +i`` for root)."""
+    folder = tmp_path / "read-only"
+    folder.mkdir()
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        yield folder
+        folder.chmod(0o755)
+        return
+    try:
+        made = subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode == 0
+    except OSError:
+        made = False
+    if not made:
+        pytest.skip("cannot make a read-only folder here (root without chattr)")
+    yield folder
+    subprocess.run(["chattr", "-i", str(folder)], check=True)

@@ -91,7 +91,7 @@ class BernoulliBandit(TabularEnv):
     | `probs` | `(0.8, 0.6)` | success probability of each arm (at least 2 arms) |
     | `switch_at` | `None` | the pull from which `probs_after` hold (`None`: stationary) |
     | `probs_after` | `None` | success probabilities after the switch (same length) |
-    | `render_mode` | `None` | `"ansi"` or `"rgb_array"` |
+    | `render_mode` | `None` | `"ansi"`, `"rgb_array"` or `"human"` (a pygame window) |
 
     ## References
     *Reinforcement Learning: Architectures and Algorithms* (survey, seed 002) §4.1.
@@ -187,13 +187,22 @@ class BernoulliBandit(TabularEnv):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        self.pulls = int(state["pulls"])
+        """Restore what :meth:`get_state` returned (every value checked: a ConfigError)."""
+        where = f"{type(self).__name__}.set_state"
+        pulls = v.check_int("pulls", state["pulls"], 0, where=where)
+        last = _last_action(state, self.n_arms, where)
+        reward = _last_reward(state, where)
+        counts = [v.check_int("counts", c, 0, where=where) for c in state["counts"]]
+        wins = [v.check_int("successes", c, 0, where=where) for c in state["successes"]]
+        fits = len(counts) == len(wins) == self.n_arms and all(w <= c for w, c in zip(wins, counts, strict=True))
+        if not fits:
+            raise ConfigError(f"{where}: counts/successes {counts}/{wins} do not fit {self.n_arms} arms")
+        self.pulls = pulls
         switched = self.switch_at is not None and self.pulls >= self.switch_at
         self._use(self._tables_after if switched else self._tables_before)
-        self.lastaction = None if state["lastaction"] is None else int(state["lastaction"])
-        self.last_reward = None if state["last_reward"] is None else float(state["last_reward"])
-        self.counts[:] = state["counts"]
-        self.successes[:] = state["successes"]
+        self.lastaction, self.last_reward = last, reward
+        self.counts[:] = counts
+        self.successes[:] = wins
 
     # ------------------------------------------------------------------ pictures
     def render(self) -> Any:
@@ -211,7 +220,7 @@ class BernoulliBandit(TabularEnv):
             h = int(round(float(p) * (BAR_H - 4)))
             colour = (214, 96, 77) if k == self.lastaction else (67, 147, 195)
             img[BAR_H - h :, k * BAR_W + 3 : (k + 1) * BAR_W - 3] = colour
-        return img
+        return self.present(img)
 
 
 def _associative_tables(success: np.ndarray, pattern_probs: np.ndarray) -> TransitionTables:
@@ -283,7 +292,7 @@ class AssociativeBandit(TabularEnv):
     | `patterns` | see the table | the input vectors, components in [0, 1] |
     | `success` | see the table | `success[k][y]`, the reward probability of answer `y` to pattern `k` |
     | `pattern_probs` | uniform | how often each pattern is shown |
-    | `render_mode` | `None` | `"ansi"` or `"rgb_array"` |
+    | `render_mode` | `None` | `"ansi"`, `"rgb_array"` or `"human"` (a pygame window) |
 
     ## References
     *Reinforcement Learning: Architectures and Algorithms* (survey, seed 002) §4.2.
@@ -356,9 +365,11 @@ class AssociativeBandit(TabularEnv):
         return {"s": int(self.s), "lastaction": self.lastaction, "last_reward": self.last_reward}
 
     def set_state(self, state: dict[str, Any]) -> None:
-        self.s = int(state["s"])
-        self.lastaction = None if state["lastaction"] is None else int(state["lastaction"])
-        self.last_reward = None if state["last_reward"] is None else float(state["last_reward"])
+        """Restore what :meth:`get_state` returned (every value checked: a ConfigError)."""
+        where = f"{type(self).__name__}.set_state"
+        s = v.check_int("s", state["s"], 0, self.patterns.shape[0] - 1, where=where)
+        last = _last_action(state, int(self.success.shape[1]), where)
+        self.s, self.lastaction, self.last_reward = s, last, _last_reward(state, where)
 
     def render(self) -> Any:
         if self.render_mode is None:
@@ -375,4 +386,14 @@ class AssociativeBandit(TabularEnv):
         if self.lastaction is not None:
             colour = (214, 96, 77) if self.lastaction == 1 else (67, 147, 195)
             img[2:-2, self.n_inputs * CELL + 2 : -2] = colour
-        return img
+        return self.present(img)
+
+
+def _last_action(state: dict[str, Any], n: int, where: str) -> int | None:
+    last = state["lastaction"]
+    return None if last is None else v.check_int("lastaction", last, 0, n - 1, where=where)
+
+
+def _last_reward(state: dict[str, Any], where: str) -> float | None:
+    r = state["last_reward"]
+    return None if r is None else v.as_finite_float("last_reward", r, where)

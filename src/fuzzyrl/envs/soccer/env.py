@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
-import gymnasium
 import numpy as np
 from gymnasium import spaces
 
@@ -14,6 +14,7 @@ from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
+from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
 
 ENGINES = ("compiled", "python")
@@ -55,16 +56,20 @@ def check_engine(engine: str, opponent: Handler, where: str) -> None:
                           "decision.TablePolicy (random_policy, table_policy(...)), or engine='python'")  # fmt: skip
 
 
-def advance_to_decision(game: Match, team_goal: int, limit: int, goal_ends: bool) -> tuple[float, bool, bool]:
+def advance_to_decision(game: Match, team_goal: int, limit: int, goal_ends: bool,
+                        on_tick: Callable[[], Any] | None = None) -> tuple[float, bool, bool]:  # fmt: skip
     """Play until a decision is pending, ``team_goal`` scores (when ``goal_ends``) or ``limit``
     ticks have passed; returns (reward: +1 per goal of ``team_goal``, −1 per goal against;
-    stopped at that goal; out of ticks)."""
+    stopped at that goal; out of ticks).  With ``on_tick`` the match is played one tick at a
+    time and ``on_tick()`` called after each (a window that shows every tick)."""
     reward, start = 0.0, game.tick_count
     while game.first_decision() is None:
         left = limit - (game.tick_count - start)
         if left <= 0:
             return reward, False, True
-        _, scored = game.run_until(left, stop_on_goal=True)
+        _, scored = game.run_until(left if on_tick is None else 1, stop_on_goal=True)
+        if on_tick is not None:
+            on_tick()
         if scored == team_goal:
             reward += 1.0
             if goal_ends:
@@ -74,7 +79,7 @@ def advance_to_decision(game: Match, team_goal: int, limit: int, goal_ends: bool
     return reward, False, False
 
 
-class SimpleSoccerEnv(gymnasium.Env[np.int64, int]):
+class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     """
     Simple Soccer (Buckland 2005, ch. 4) with an RL player at the field players' message
     handler, as in Costello (2007, seed 003 §4.2.3, Appendix B).
@@ -139,7 +144,7 @@ class SimpleSoccerEnv(gymnasium.Env[np.int64, int]):
     ## Arguments
     | argument | default | meaning |
     |----------|---------|---------|
-    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3) or `"ansi"` |
+    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3), `"ansi"` or `"human"` (a pygame window, every tick) |
     | `actions` | `128` | `128` (7-bit masks) or `4` (the default's branches) |
     | `learners` | `"team"` | `"team"`, a field player 1–4, or a list of them |
     | `team` | `0` | the learners' team, 0 red (left goal) or 1 blue |
@@ -160,7 +165,7 @@ class SimpleSoccerEnv(gymnasium.Env[np.int64, int]):
       rewards and the book's behaviours (`SoccerParams` switches) came later in v0.
     """
 
-    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": TICKS_PER_SECOND}
+    metadata = {"render_modes": ["rgb_array", "ansi", "human"], "render_fps": TICKS_PER_SECOND}
 
     def __init__(
         self, render_mode: str | None = None, actions: int = 128, learners: str | int | list[int] = "team",
@@ -212,7 +217,8 @@ class SimpleSoccerEnv(gymnasium.Env[np.int64, int]):
         assert g is not None
         reward, start = 0.0, g.tick_count
         while g.first_decision() is None and not self._stalled():
-            r, _, _ = advance_to_decision(g, self.team, self.max_episode_ticks, goal_ends=False)
+            on_tick = self.render if self.render_mode == "human" else None  # the window shows every tick
+            r, _, _ = advance_to_decision(g, self.team, self.max_episode_ticks, goal_ends=False, on_tick=on_tick)
             reward += r
             if g.tick_count - start >= DECISION_WAIT_LIMIT * self.max_episode_ticks:
                 break  # no decision for the learners in all that time: a stall too
@@ -268,8 +274,8 @@ class SimpleSoccerEnv(gymnasium.Env[np.int64, int]):
     def render(self) -> Any:
         if self.game is None:
             return None
-        if self.render_mode == "rgb_array":
-            return render_rgb(self.game)  # type: ignore[arg-type]
+        if self.render_mode in ("rgb_array", "human"):
+            return self.present(render_rgb(self.game))  # type: ignore[arg-type]
         if self.render_mode == "ansi":
             return render_ansi(self.game)  # type: ignore[arg-type]
         return None
