@@ -20,7 +20,7 @@ from fuzzyrl.errors import ConfigError
 
 IDS = fuzzyrl.registered_ids()
 FAST = 10_000  # frames per second for the tests: no waiting between frames
-SOCCER_KW = {"max_episode_ticks": 40}  # short steps: the soccer window shows every tick
+SOCCER_KW = {"max_episode_ticks": 150}  # short steps (a kick comes before a stall): the soccer window shows every tick
 
 
 @pytest.fixture
@@ -101,10 +101,13 @@ def test_soccer_window_shows_every_tick(pygame: Any, monkeypatch: pytest.MonkeyP
     monkeypatch.setattr(Window, "show", counting_show)
     env.reset(seed=0)
     start = env.unwrapped.game.tick_count
-    env.step(0)
-    env.step(0)
+    for _ in range(50):  # several learners may decide in one tick: step until the match moves on
+        env.step(0)
+        if env.unwrapped.game.tick_count > start + 1:
+            break
     ticks = list(range(1, env.unwrapped.game.tick_count + 1))
-    assert shown == ticks and env.unwrapped.game.tick_count > start
+    # every tick shown once, in order (and again at the end of a step: a decision can change the picture)
+    assert sorted(set(shown)) == ticks and shown == sorted(shown) and env.unwrapped.game.tick_count > start
     env.close()
 
 

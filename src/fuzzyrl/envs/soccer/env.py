@@ -217,12 +217,15 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         assert g is not None
         reward, start = 0.0, g.tick_count
         while g.first_decision() is None and not self._stalled():
-            on_tick = self.render if self.render_mode == "human" else None  # the window shows every tick
-            r, _, _ = advance_to_decision(g, self.team, self.max_episode_ticks, goal_ends=False, on_tick=on_tick)
+            r, _, _ = advance_to_decision(g, self.team, self.max_episode_ticks, False, self._on_tick())
             reward += r
             if g.tick_count - start >= DECISION_WAIT_LIMIT * self.max_episode_ticks:
                 break  # no decision for the learners in all that time: a stall too
         return reward
+
+    def _on_tick(self) -> Callable[[], Any] | None:
+        """In human mode the window shows every tick (the match is played one tick at a time)."""
+        return self.render if self.render_mode == "human" else None
 
     def _stalled(self) -> bool:
         g = self.game
@@ -251,6 +254,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         self._carry += self._play_to_decision()
         info = self._info()
         info["carried_reward"] = self._carry
+        self.render_if_human()  # a decision can change the picture without a tick
         return self._observe(), info
 
     def step(self, action: int) -> tuple[np.int64, float, bool, bool, dict[str, Any]]:
@@ -264,11 +268,12 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
             mask = a if self.n_actions == 128 else dp.four_action_mask(a, self._state)
             g.decide(mask)
         left = self.max_episode_ticks - (g.tick_count - self._episode_start)
-        reward, terminated, truncated = advance_to_decision(g, self.team, left, self.goal_ends_episode)
+        reward, terminated, truncated = advance_to_decision(g, self.team, left, self.goal_ends_episode, self._on_tick())
         reward += self._carry
         self._carry = 0.0
         if truncated:  # the observation is the learners' next decision; goals on the way count next
             self._carry = self._play_to_decision()
+        self.render_if_human()  # a decision can change the picture without a tick
         return self._observe(), reward, terminated, truncated, self._info()
 
     def render(self) -> Any:

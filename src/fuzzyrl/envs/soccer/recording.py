@@ -19,7 +19,7 @@ import numpy as np
 
 from fuzzyrl import _validation as v
 from fuzzyrl.envs.soccer import decision as dp
-from fuzzyrl.envs.soccer.game import (
+from fuzzyrl.envs.soccer.codes import (
     ATTACKER,
     DEFENDER,
     KEEPER,
@@ -28,9 +28,8 @@ from fuzzyrl.envs.soccer.game import (
     STATE_NAMES,
     TEAM_SIZE,
     TEAM_STATE_NAMES,
-    Handler,
-    SoccerGame,
 )
+from fuzzyrl.envs.soccer.game import Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 
 ROLE_NAMES = {KEEPER: "keeper", ATTACKER: "attacker", DEFENDER: "defender"}
