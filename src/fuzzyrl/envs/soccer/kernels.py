@@ -1,8 +1,8 @@
 """Numba kernels for the team reasoning that runs every tick (Buckland 2005, ch. 4; SOCCER_FACTS §2).
 
-The state machines in :mod:`.game` stay Python; what they call in loops over opponents, shot
-targets and support spots is compiled here: pass safety against the five opponents, the
-can-shoot test, the support-spot scores, turning toward the ball and the per-tick ball
+The state machines of :mod:`.game` (the readable Python match) and of :mod:`.compiled` (the
+compiled one) both call these: pass safety against the five opponents, the can-shoot test,
+pass finding, the support-spot scores, turning toward the ball and the per-tick ball
 distances.  Each kernel is the array form of a reference in :mod:`.geometry` / :mod:`.game`
 (``pass_safe_from_opponent``, ``time_to_cover_distance``); ``tests/envs/soccer`` cross-checks
 them against those references.  Players are rows of ``pos`` (0–4 red, 5–9 blue; 0 and 5 the
@@ -19,6 +19,7 @@ from numba import njit
 from fuzzyrl.envs.soccer.physics import PURSUIT, move_players, steering_forces
 
 TEAM = 5
+COS_SMALLEST_TURN = math.cos(1e-5)
 
 
 @njit(cache=True, inline="always")
@@ -115,37 +116,107 @@ def best_support_spot(
 
 
 @njit(cache=True)
-def track_ball(heading: np.ndarray, pos: np.ndarray, ball: np.ndarray, i: int, max_turn: float) -> None:
-    """Turn player ``i``'s heading toward the ball by at most ``max_turn`` radians, in place."""
+def track_ball(heading: np.ndarray, pos: np.ndarray, ball: np.ndarray, i: int, cos_turn: float,
+               sin_turn: float) -> None:  # fmt: skip
+    """Turn player ``i``'s heading toward the ball by at most the max turn rate (whose cosine and
+    sine are given), in place: no turn when the angle is below 1e-5; within the max turn the
+    player ends up facing the ball; else it turns by the max turn."""
     hx, hy = heading[i, 0], heading[i, 1]
     dx, dy = ball[0] - pos[i, 0], ball[1] - pos[i, 1]
     n = math.sqrt(dx * dx + dy * dy)
     if n == 0.0:
         return
     dx, dy = dx / n, dy / n
-    angle = math.acos(max(-1.0, min(1.0, hx * dx + hy * dy)))
-    if angle < 1e-5:
+    dot = hx * dx + hy * dy
+    if dot > COS_SMALLEST_TURN:  # facing it already: the angle is below 1e-5
         return
-    angle = min(angle, max_turn)
-    if hx * dy - hy * dx < 0.0:
-        angle = -angle
-    c, s = math.cos(angle), math.sin(angle)
-    heading[i, 0], heading[i, 1] = c * hx - s * hy, s * hx + c * hy
+    if dot >= cos_turn:
+        heading[i, 0], heading[i, 1] = dx, dy
+        return
+    s = sin_turn if hx * dy - hy * dx >= 0.0 else -sin_turn
+    heading[i, 0], heading[i, 1] = cos_turn * hx - s * hy, s * hx + cos_turn * hy
 
 
 @njit(cache=True)
-def ball_distances(pos: np.ndarray, ball: np.ndarray, out: np.ndarray) -> tuple[int, int]:
-    """Squared ball distances of all players into ``out``; returns each team's closest field
-    player (keepers, rows 0 and 5, excluded)."""
-    best = [0, 0]
+def ball_distances(pos: np.ndarray, ball: np.ndarray, out: np.ndarray, with_keepers: bool) -> tuple[int, int]:
+    """Squared ball distances of all players into ``out``; returns each team's player closest to
+    the ball (the first of equal distances), keepers (rows 0 and 5) counted only ``with_keepers``."""
+    red, blue = 0, 0
     for t in range(2):
-        best_d = np.inf
+        best, best_d = 0, np.inf
         for i in range(t * TEAM, (t + 1) * TEAM):
             d = (pos[i, 0] - ball[0]) ** 2 + (pos[i, 1] - ball[1]) ** 2
             out[i] = d
-            if i % TEAM != 0 and d < best_d:
-                best[t], best_d = i, d
-    return best[0], best[1]
+            if (with_keepers or i % TEAM != 0) and d < best_d:
+                best, best_d = i, d
+        if t == 0:
+            red = best
+        else:
+            blue = best
+    return red, blue
+
+
+@njit(cache=True)
+def best_pass_to(
+    bx: float, by: float, receiver: int, pos: np.ndarray, max_speed: np.ndarray, opp0: int, force: float,
+    gx: float, bounds: np.ndarray, mass: float, friction: float, reach0: float, scale: float,
+) -> tuple[bool, float, float]:  # fmt: skip
+    """Buckland's best pass from the ball at (bx, by) to ``receiver``: among the two tangent points
+    of the circle of radius ``scale`` × time × the receiver's max speed around it (seen from the
+    ball) and its position, the safe target strictly inside ``bounds`` (left, top, right,
+    bottom) closest to the opponents' goal line x = ``gx``.  (found, x, y)."""
+    rx, ry = pos[receiver, 0], pos[receiver, 1]
+    dist = math.sqrt((rx - bx) ** 2 + (ry - by) ** 2)
+    time = _time_to_cover(dist, force / mass, friction)
+    if time < 0.0:
+        return False, 0.0, 0.0
+    radius = time * max_speed[receiver] * scale
+    dx, dy = bx - rx, by - ry
+    sq = dx * dx + dy * dy
+    r2 = radius * radius
+    n, t1x, t1y, t2x, t2y = 1, rx, ry, rx, ry
+    if sq > r2:  # the tangent points seen from the ball (otherwise the ball is inside the circle)
+        inv = 1.0 / sq
+        root = math.sqrt(sq - r2)
+        t1x = rx + radius * (radius * dx - dy * root) * inv
+        t1y = ry + radius * (radius * dy + dx * root) * inv
+        t2x = rx + radius * (radius * dx + dy * root) * inv
+        t2y = ry + radius * (radius * dy - dx * root) * inv
+        n = 3
+    found, best_x, best_y, best_d = False, 0.0, 0.0, np.inf
+    for k in range(n):
+        if n == 1 or k == 1:
+            cx, cy = rx, ry
+        elif k == 0:
+            cx, cy = t1x, t1y
+        else:
+            cx, cy = t2x, t2y
+        d = abs(cx - gx)
+        if (d < best_d and bounds[0] < cx < bounds[2] and bounds[1] < cy < bounds[3]
+                and pass_safe_all(bx, by, cx, cy, pos, max_speed, opp0, receiver, force, mass, friction, reach0)):
+            found, best_x, best_y, best_d = True, cx, cy, d
+    return found, best_x, best_y
+
+
+@njit(cache=True)
+def find_pass(
+    passer: int, bx: float, by: float, pos: np.ndarray, max_speed: np.ndarray, force: float, min_distance: float,
+    gx: float, bounds: np.ndarray, mass: float, friction: float, reach0: float, scale: float,
+) -> tuple[int, float, float]:  # fmt: skip
+    """Buckland's FindPass: over the passer's team-mates farther than ``min_distance`` from it,
+    the :func:`best_pass_to` that ends closest to the opponents' goal line (the first of equal
+    ones).  (receiver or −1, x, y)."""
+    t0 = (passer // TEAM) * TEAM
+    opp0 = TEAM - t0
+    px, py = pos[passer, 0], pos[passer, 1]
+    best, best_x, best_y, best_d = -1, 0.0, 0.0, np.inf
+    for m in range(t0, t0 + TEAM):
+        if m == passer or (pos[m, 0] - px) ** 2 + (pos[m, 1] - py) ** 2 <= min_distance * min_distance:
+            continue
+        ok, x, y = best_pass_to(bx, by, m, pos, max_speed, opp0, force, gx, bounds, mass, friction, reach0, scale)
+        if ok and abs(x - gx) < best_d:
+            best, best_x, best_y, best_d = m, x, y, abs(x - gx)
+    return best, best_x, best_y
 
 
 @njit(cache=True)
@@ -157,13 +228,14 @@ def pursuit_targets(
     ball needs to cover its distance to the player at its speed (s = ut − ½ft², t capped at the
     stopping time, :func:`.geometry.future_ball_position`), clamped to the pitch."""
     bx, by, vx, vy = ball[0], ball[1], ball_vel[0], ball_vel[1]
-    u = math.hypot(vx, vy)
+    u = math.sqrt(vx * vx + vy * vy)
     for i in range(pos.shape[0]):
         if not steer[i] & flag:
             continue
         x, y = bx, by
         if u > 0.0:
-            t = min(math.hypot(bx - pos[i, 0], by - pos[i, 1]) / u, u / friction)
+            ex, ey = bx - pos[i, 0], by - pos[i, 1]
+            t = min(math.sqrt(ex * ex + ey * ey) / u, u / friction)
             s = u * t - 0.5 * friction * t * t
             x, y = bx + vx / u * s, by + vy / u * s
         target[i, 0] = min(max(x, left), right)
@@ -172,13 +244,13 @@ def pursuit_targets(
 
 @njit(cache=True)
 def stop_and_face_ball(flags: np.ndarray, vel: np.ndarray, heading: np.ndarray, pos: np.ndarray, ball: np.ndarray,
-                       max_turn: float) -> None:  # fmt: skip
+                       cos_turn: float, sin_turn: float) -> None:  # fmt: skip
     """For each flagged player: velocity 0 and :func:`track_ball`; clears the flags."""
     for i in range(flags.shape[0]):
         if flags[i]:
             vel[i, 0] = 0.0
             vel[i, 1] = 0.0
-            track_ball(heading, pos, ball, i, max_turn)
+            track_ball(heading, pos, ball, i, cos_turn, sin_turn)
             flags[i] = False
 
 
@@ -186,17 +258,19 @@ def stop_and_face_ball(flags: np.ndarray, vel: np.ndarray, heading: np.ndarray, 
 def motion_phase(
     steer: np.ndarray, pos: np.ndarray, vel: np.ndarray, heading: np.ndarray, target: np.ndarray,
     max_speed: np.ndarray, separating: np.ndarray, is_keeper: np.ndarray, bounds: np.ndarray, ball: np.ndarray,
-    ball_vel: np.ndarray, face: np.ndarray, c: np.ndarray,
+    ball_vel: np.ndarray, face: np.ndarray, c: np.ndarray, force: np.ndarray,
 ) -> None:  # fmt: skip
     """The end of a tick in one call: pursuit targets, stop-and-face, steering forces and motion
     (:func:`pursuit_targets`, :func:`stop_and_face_ball`, :func:`.physics.steering_forces`,
-    :func:`.physics.move_players`).  ``c`` = :data:`MOTION_CONSTANTS` in that order."""
+    :func:`.physics.move_players`).  ``c`` = :data:`MOTION_CONSTANTS` in that order; ``force``
+    (n, 2) is scratch for the steering forces."""
     pursuit_targets(steer, PURSUIT, pos, ball, ball_vel, target, c[0], c[1], c[2], c[3], c[4])
-    stop_and_face_ball(face, vel, heading, pos, ball, c[5])
-    force = steering_forces(pos, vel, max_speed, steer, target, separating, ball, c[6], c[7], c[8], c[9], c[10])
+    stop_and_face_ball(face, vel, heading, pos, ball, c[14], c[15])
+    steering_forces(pos, vel, max_speed, steer, target, separating, ball, c[6], c[7], c[8], c[9], c[10],
+                    c[13] != 0.0, force)
     move_players(pos, vel, heading, force, max_speed, is_keeper, bounds, c[11], c[5], c[12])
 
 
 MOTION_CONSTANTS = ("friction", "left", "top", "right", "bottom", "max_turn_rate", "view_distance",
                     "separation_coefficient", "player_max_force", "arrive_tweaker", "keeper_tending_distance",
-                    "player_mass", "braking_rate")  # fmt: skip
+                    "player_mass", "braking_rate", "cumulative_steering", "cos_max_turn", "sin_max_turn")  # fmt: skip
