@@ -159,3 +159,20 @@ def test_soccer_watch_plays_the_match_in_a_window(pygame: Any, monkeypatch: pyte
     assert pygame.display.get_surface() is None  # closed at the end
     with pytest.raises(ConfigError, match="speed"):
         watch(ticks=5, speed=0)
+
+
+def test_the_window_shows_the_new_layout_on_the_step_that_changes_it(pygame: Any) -> None:
+    human = gymnasium.make("fuzzyrl/BlockingMaze-v0", render_mode="human", change_step=3)
+    twin = gymnasium.make("fuzzyrl/BlockingMaze-v0", render_mode="rgb_array", change_step=3)
+    human.unwrapped.metadata = {**human.unwrapped.metadata, "render_fps": FAST}
+    human.reset(seed=0)
+    twin.reset(seed=0)
+    layouts = []
+    for action in (0, 0, 0, 0):
+        info = human.step(action)[4]
+        twin.step(action)
+        layouts.append(info["layout"])
+        assert np.array_equal(window_pixels(pygame), enlarged(twin.render())), f"layout {info['layout']}"
+    assert layouts[0] == 0 and layouts[-1] == 1  # the change happened inside the loop
+    human.close()
+    twin.close()

@@ -149,7 +149,10 @@ class ChangingMaze(MazeWorld):
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
         s2, r, term, trunc, info = super().step(action)
+        before = self.layout
         self._advance_clock()
+        if self.layout != before:
+            self.render_if_human()  # the step's picture was drawn in the old layout
         return s2, r, term, trunc, {**info, "layout": self.layout}
 
     # ------------------------------------------------------------------ checkpoints
