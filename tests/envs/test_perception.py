@@ -64,6 +64,26 @@ def test_state_round_trip() -> None:
     assert (b._obs() == a._obs()).all()
 
 
+def test_a_state_with_the_agent_on_an_object_round_trips() -> None:
+    a, _ = _world((1, 1), [(2, 2), (3, 3)], 1)
+    a.set_state({"agent": [2, 2], "objects": [[2, 2], [3, 3]], "target": 0})  # where play leaves it before a grab
+    b = AliasingWorld()
+    b.reset(seed=9)
+    b.set_state(a.get_state())
+    assert b.agent == (2, 2) and (b._obs() == a._obs()).all()
+    assert b.step(GRAB)[1:3] == (1.0, True)  # the grab pays as it would have in play
+
+
+def test_a_refused_state_leaves_the_world_as_it_was() -> None:
+    a, _ = _world((1, 1), [(2, 2), (3, 3)], 1)
+    before = a.get_state()
+    with pytest.raises(ConfigError, match="share a cell"):
+        a.set_state({"agent": [0, 0], "objects": [[2, 2], [2, 2]], "target": 0})
+    assert a.get_state() == before
+    with pytest.raises(ConfigError, match="agent .* share a cell"):  # a reset never starts on an object
+        a.reset(options={"agent": [2, 2], "objects": [[2, 2], [3, 3]]})
+
+
 @pytest.mark.parametrize("kwargs", [{"height": 1}, {"n_objects": 1}, {"n_objects": 7}, {"render_mode": "video"}])
 def test_bad_parameters_raise(kwargs: dict) -> None:
     with pytest.raises(ConfigError):

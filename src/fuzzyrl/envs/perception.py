@@ -185,18 +185,24 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         self.render_if_human()
         return self._obs(), {"target": self.target, "grabbed": -1}
 
-    def _apply_options(self, opts: dict[str, Any]) -> None:
-        if "agent" in opts:
-            self.agent = self._cell(opts["agent"], "agent")
+    def _apply_options(self, opts: dict[str, Any], where: str = "AliasingWorld.reset") -> None:
+        """Place the agent, the objects and the light (all checked before any is set).  The
+        objects need cells of their own; the agent may stand on an object only in a saved state
+        (``set_state``): play puts it there before a grab, a reset never does."""
+        agent = self._cell(opts["agent"], "agent") if "agent" in opts else self.agent
+        objects = self.objects
         if "objects" in opts:
-            objs = [self._cell(o, f"objects[{i}]") for i, o in enumerate(opts["objects"])]
-            if len(objs) != self.n_objects:
-                raise ConfigError(f"AliasingWorld.reset: objects needs {self.n_objects} cells, got {len(objs)}")
-            self.objects = objs
+            objects = [self._cell(o, f"objects[{i}]") for i, o in enumerate(opts["objects"])]
+            if len(objects) != self.n_objects:
+                raise ConfigError(f"{where}: objects needs {self.n_objects} cells, got {len(objects)}")
+            if len(set(objects)) != self.n_objects:
+                raise ConfigError(f"{where}: objects {objects} share a cell")
+        target = self.target
         if "target" in opts:
-            self.target = v.check_int("target", opts["target"], 0, self.n_objects - 1, where="AliasingWorld.reset")
-        if len(set([self.agent, *self.objects])) != self.n_objects + 1:
-            raise ConfigError(f"AliasingWorld.reset: agent {self.agent} and objects {self.objects} share a cell")
+            target = v.check_int("target", opts["target"], 0, self.n_objects - 1, where=where)
+        if where == "AliasingWorld.reset" and agent in objects:
+            raise ConfigError(f"{where}: agent {agent} and objects {objects} share a cell")
+        self.agent, self.objects, self.target = agent, objects, target
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = int(action)
@@ -220,7 +226,8 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
 
     def set_state(self, state: dict[str, Any]) -> None:
         try:
-            self._apply_options({"agent": state["agent"], "objects": state["objects"], "target": state["target"]})
+            world = {"agent": state["agent"], "objects": state["objects"], "target": state["target"]}
+            self._apply_options(world, where="AliasingWorld.set_state")
         except (KeyError, TypeError) as exc:
             raise ConfigError(f"AliasingWorld.set_state: {state!r} is not a world state ({exc})") from None
 
