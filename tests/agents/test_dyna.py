@@ -166,7 +166,7 @@ def test_bad_parameters_raise_config_error(kwargs, match) -> None:
 
 
 def test_boltzmann_dyna_q_learns_the_dyna_maze() -> None:
-    # The survey's Dyna-Q+ selects by Boltzmann (seed 002 §4.3); with T small against Q (≤ 1)
+    # The survey's Dyna-Q+ selects by Boltzmann (RL survey §4.3); with T small against Q (≤ 1)
     # Dyna-Q still finds the 14-step path within a few episodes, as with ε-greedy.
     late = []
     for seed in range(3):

@@ -1,4 +1,4 @@
-"""Fuzzy Q-learning (seed 001 Table II): eqs. 10-11 and the TD update on a 2-rule system by
+"""Fuzzy Q-learning (Cherroun & Boumehraz 2012 Table II): eqs. 10-11 and the TD update on a 2-rule system by
 hand, the untrained controller equals the rule base, learning, save/load, determinism."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""LARC, the linear-associator reinforcement-comparison learner (seed 002 §4.2)."""
+"""LARC, the linear-associator reinforcement-comparison learner (RL survey §4.2)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""R-learning (seed 000 eqs. 5–6): hand-checked updates, the gain it finds, both paths equal."""
+"""R-learning (Zhai et al. 2009 eqs. 5–6): hand-checked updates, the gain it finds, both paths equal."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Verification mode (seed 003 §3.3.2): one scripted stream, two implementations, equal tables.
+"""Verification mode (Costello 2007 §3.3.2): one scripted stream, two implementations, equal tables.
 
 Costello fed his C++ learner and Poole's Java learner the same fixed random sequence, on
 GridWorld without control noise or random restarts, and compared Q-tables.  Here the

@@ -20,7 +20,7 @@ from fuzzyrl.errors import ConfigError
 
 IDS = fuzzyrl.registered_ids()
 FAST = 10_000  # frames per second for the tests: no waiting between frames
-SOCCER_KW = {"max_episode_ticks": 40}  # short steps: the soccer window shows every tick
+SOCCER_KW = {"max_episode_ticks": 150}  # short steps (a kick comes before a stall): the soccer window shows every tick
 
 
 @pytest.fixture
@@ -101,10 +101,13 @@ def test_soccer_window_shows_every_tick(pygame: Any, monkeypatch: pytest.MonkeyP
     monkeypatch.setattr(Window, "show", counting_show)
     env.reset(seed=0)
     start = env.unwrapped.game.tick_count
-    env.step(0)
-    env.step(0)
+    for _ in range(50):  # several learners may decide in one tick: step until the match moves on
+        env.step(0)
+        if env.unwrapped.game.tick_count > start + 1:
+            break
     ticks = list(range(1, env.unwrapped.game.tick_count + 1))
-    assert shown == ticks and env.unwrapped.game.tick_count > start
+    # every tick shown once, in order (and again at the end of a step: a decision can change the picture)
+    assert sorted(set(shown)) == ticks and shown == sorted(shown) and env.unwrapped.game.tick_count > start
     env.close()
 
 
@@ -156,3 +159,20 @@ def test_soccer_watch_plays_the_match_in_a_window(pygame: Any, monkeypatch: pyte
     assert pygame.display.get_surface() is None  # closed at the end
     with pytest.raises(ConfigError, match="speed"):
         watch(ticks=5, speed=0)
+
+
+def test_the_window_shows_the_new_layout_on_the_step_that_changes_it(pygame: Any) -> None:
+    human = gymnasium.make("fuzzyrl/BlockingMaze-v0", render_mode="human", change_step=3)
+    twin = gymnasium.make("fuzzyrl/BlockingMaze-v0", render_mode="rgb_array", change_step=3)
+    human.unwrapped.metadata = {**human.unwrapped.metadata, "render_fps": FAST}
+    human.reset(seed=0)
+    twin.reset(seed=0)
+    layouts = []
+    for action in (0, 0, 0, 0):
+        info = human.step(action)[4]
+        twin.step(action)
+        layouts.append(info["layout"])
+        assert np.array_equal(window_pixels(pygame), enlarged(twin.render())), f"layout {info['layout']}"
+    assert layouts[0] == 0 and layouts[-1] == 1  # the change happened inside the loop
+    human.close()
+    twin.close()

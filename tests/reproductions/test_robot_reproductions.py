@@ -1,4 +1,4 @@
-"""The robot reproductions (seed 001): registered; their pieces on tiny budgets — Table I's
+"""The robot reproductions (Cherroun & Boumehraz 2012): registered; their pieces on tiny budgets — Table I's
 loop, explorations and criteria, the cached greedy test, FQL vs Q-learning runs, the
 wall-following shape cycle and the Table III rules' behaviour under each sensor, the
 obstacle-avoidance learner and its rule check; the interval helpers."""

@@ -5,7 +5,7 @@ for the viewers: positions, headings, the ball, the score, the players' and team
 names and the pitch.  Everything that draws a match (:mod:`.render`, :mod:`.video`,
 :mod:`.replay`) draws a :class:`Frame`, so a change of the game's inner layout is met here
 alone.  :func:`play_match` plays a match with the scripted or random handlers (Buckland
-2005, ch. 4; Costello 2007, seed 003 §4) and yields one frame every ``every`` ticks;
+2005, ch. 4; Costello 2007 §4) and yields one frame every ``every`` ticks;
 :func:`record_match` keeps them as a :class:`Recording`.
 """
 
@@ -19,7 +19,7 @@ import numpy as np
 
 from fuzzyrl import validation as v
 from fuzzyrl.envs.soccer import decision as dp
-from fuzzyrl.envs.soccer.game import (
+from fuzzyrl.envs.soccer.codes import (
     ATTACKER,
     DEFENDER,
     KEEPER,
@@ -28,9 +28,8 @@ from fuzzyrl.envs.soccer.game import (
     STATE_NAMES,
     TEAM_SIZE,
     TEAM_STATE_NAMES,
-    Handler,
-    SoccerGame,
 )
+from fuzzyrl.envs.soccer.game import Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 
 ROLE_NAMES = {KEEPER: "keeper", ATTACKER: "attacker", DEFENDER: "defender"}
