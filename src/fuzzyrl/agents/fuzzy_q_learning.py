@@ -43,7 +43,9 @@ agent.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -67,14 +69,26 @@ MAX_FCL_CHARS = 4 * 2**20  # the longest FCL text a save file may hold
 
 
 def _as_system(system: Any, where: str) -> FuzzySystem:
+    """A fuzzy system, a builtin rule-base name, or the path of an FCL file with one
+    function block (``*.fcl``; an experiment config names its rule base this way)."""
     if isinstance(system, FuzzySystem):
         return system
+    if isinstance(system, os.PathLike) or (isinstance(system, str) and system.endswith(".fcl")):
+        from fuzzyrl.fuzzy.fcl import read_fcl
+
+        try:
+            read = read_fcl(Path(system))
+        except (FuzzyRLError, OSError) as exc:
+            raise ConfigError(f"{where}: system={str(system)!r}: {exc}") from None
+        if not isinstance(read, FuzzySystem):
+            raise ConfigError(f"{where}: system={str(system)!r} holds {len(read)} function blocks; use a file with one")
+        return read
     if isinstance(system, str):
         try:
             return load_builtin(system)
         except ConfigError as exc:
             raise ConfigError(f"{where}: system={system!r}: {exc}") from None
-    raise ConfigError(f"{where}: system={system!r} must be a fuzzy system or a builtin rule-base name")
+    raise ConfigError(f"{where}: system={system!r} must be a fuzzy system, a builtin rule-base name or an FCL file")
 
 
 def _term_value(var: LinguisticVariable, term: str, where: str) -> float:
@@ -116,7 +130,8 @@ class FuzzyQLearning(InteractiveAgent, Persistent):
         env: a Gymnasium env whose observations hold the system's inputs and whose action is
             a Box of the system's outputs in order (or ``None``; drive it with :meth:`act` /
             :meth:`update`).
-        system: a fuzzy system or a builtin name (default ``"robot_goal_seeking"``).
+        system: a fuzzy system, a builtin name (default ``"robot_goal_seeking"``) or the
+            path of an FCL file (``*.fcl``) with one function block.
         alpha: step size, a float in (0, 1] or a schedule over steps.
         gamma: discount factor in [0, 1].
         exploration: per-rule choice: ``EpsilonGreedy(...)``, ``Boltzmann(...)``,
