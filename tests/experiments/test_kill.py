@@ -77,13 +77,45 @@ def _kill_when(
     return True
 
 
-@pytest.mark.parametrize("workers", [1, 2])
-def test_kill_9_at_random_points_then_resume(workers, write_config, tmp_path):
+FQL = """
+name = "t"
+seeds = [0]
+
+[env]
+id = "fuzzyrl/RobotWallFollowing-v0"
+
+[agent]
+name = "fuzzy_q_learning"
+system = "robot_wall_following"
+exploration = 0.2
+
+[budget]
+steps = {steps}
+checkpoint_every = {every}
+
+[eval]
+every = {eval_every}
+episodes = 1
+max_steps = 100
+"""
+
+
+def _config(learner: str, workers: int) -> tuple[str, int, int]:
+    """``(config text, steps, checkpoint interval)``: Q-learning per step on CliffWorld, or
+    fuzzy Q-learning on the wall-following world with the shipped rule base (fewer steps: a
+    step costs ~50× more)."""
+    if learner == "fuzzy_q_learning":
+        return FQL.format(steps=4000, every=250, eval_every=1000), 4000, 250
     seeds = "[0]" if workers == 1 else "[0, 1]"
-    steps = 30000
-    cfg = write_config(
-        config_text(seeds=seeds, steps=steps, every=1000, fast="false", eval_every=4000)
-    )
+    return config_text(seeds=seeds, steps=30000, every=1000, fast="false", eval_every=4000), 30000, 1000
+
+
+@pytest.mark.parametrize(
+    ("learner", "workers"), [("q_learning", 1), ("q_learning", 2), ("fuzzy_q_learning", 1)]
+)
+def test_kill_9_at_random_points_then_resume(learner, workers, write_config, tmp_path):
+    text, steps, every = _config(learner, workers)
+    cfg = write_config(text)
     ref = tmp_path / "ref"
     t0 = time.perf_counter()
     proc = run_cli("run", str(cfg), "--out", str(ref), "--quiet", "--workers", str(workers))
@@ -92,7 +124,7 @@ def test_kill_9_at_random_points_then_resume(workers, write_config, tmp_path):
     out = tmp_path / "killed"
     rng = random.Random(1234 + workers)
     # one kill during start-up, before any checkpoint; then at random points of the run
-    targets = [0, *sorted(rng.sample(range(1000, steps - 2000, 1000), 3))]
+    targets = [0, *sorted(rng.sample(range(every, steps - 2 * every, every), 3))]
     kills = 0
     for i, target in enumerate(targets):
         p = _start(cfg, out, "--workers", str(workers), *(["--resume"] if i else []))
@@ -108,5 +140,5 @@ def test_kill_9_at_random_points_then_resume(workers, write_config, tmp_path):
         (ref / "t" / "summary.json").read_text()
     )
     print(
-        f"workers={workers}: uninterrupted {full_time:.1f} s; killed at {targets} steps (+jitter)"
+        f"{learner}, workers={workers}: uninterrupted {full_time:.1f} s; killed at {targets} steps (+jitter)"
     )
