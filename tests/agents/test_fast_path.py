@@ -248,7 +248,7 @@ def test_compiled_steps_equal_python_steps_on_gymnasium_envs(cls, expl, world):
     env_id, kw = world
     agents = []
     for callback in (None, _keep_going):
-        step_size = {"alpha": Linear(0.2, 0.01, 2000), "beta": "1/n"} if cls is RLearning else {"alpha": "1/n"}
+        step_size = {"alpha": "1/n", "beta": Linear(0.2, 0.01, 2000)} if cls is RLearning else {"alpha": "1/n"}
         agent = cls(gym.make(env_id, **kw), exploration=expl, seed=21, **step_size)
         for n in (1, 700, 1500):
             agent.learn(n, callback=callback, fast_path=False)

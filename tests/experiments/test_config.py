@@ -85,6 +85,28 @@ BAD = {
     ),
     "bad sweep key": (config_text() + "\n[sweep]\nalpha = [0.5]\n", ["sweep key 'alpha'"]),
     "not TOML": ("name = ", ["not valid TOML"]),
+    "tabular learner, continuous world": (
+        config_text().replace("CliffWorld-v0", "RobotGoalSeeking-v0"),
+        ["[agent] name = 'q_learning'", "RobotGoalSeeking-v0", "Box(", "is not finite", "accepts finite observations"],
+    ),
+    "automaton, Box actions": (
+        config_text(agent="l_rp").replace("CliffWorld-v0", "RobotWallFollowing-v0").replace(
+            "alpha = 0.5\ngamma = 1.0\nexploration = 0.1\n", ""),
+        ["'l_rp'", "action space Box(", "l_rp accepts Discrete actions"],
+    ),
+    "fuzzy Q-learning, a grid world": (
+        config_text(agent="fuzzy_q_learning"),
+        ["'fuzzy_q_learning'", "CliffWorld-v0", "Discrete(48) is not a Box", "accepts Box observations"],
+    ),
+    "a sweep point's world": (
+        config_text() + '\n[sweep]\n"env.id" = ["fuzzyrl/CliffWorld-v0", "fuzzyrl/RobotWallFollowing-v0"]\n',
+        ["sweep point", "RobotWallFollowing-v0", "is not finite"],
+    ),
+    "missing rule base file": (
+        config_text(agent="fuzzy_q_learning").replace("CliffWorld-v0", "RobotWallFollowing-v0").replace(
+            "alpha = 0.5", 'system = "mine.fcl"'),
+        ["agent.system", "mine.fcl", "no such FCL file"],
+    ),
 }
 
 
