@@ -105,7 +105,7 @@ SECTION_KEYS: dict[str, tuple[str, ...]] = {
     "reward": ("kind", "fcl", "inputs", "mode", "output", "weight"),
     "budget": ("steps", "episodes", "checkpoint_every", "fast_path"),
     "eval": ("every", "episodes", "max_steps"),
-    "metrics": ("window", "record"),
+    "metrics": ("window", "record", "tensorboard"),
     "plot": ("x", "y", "smooth"),
 }
 METRICS = ("mean_return_last_k", "mean_length_last_k", "eval_return")
@@ -442,10 +442,16 @@ def _metrics(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
         )
     for i, m in enumerate(record):
         chk.string(f"metrics.record[{i}]", m, METRICS)
-    return {
+    tensorboard = t.get("tensorboard", False)
+    if not isinstance(tensorboard, bool):
+        raise chk.fail(f"'metrics.tensorboard' = {tensorboard!r} must be true or false")
+    out: dict[str, Any] = {
         "window": chk.integer("metrics.window", t.get("window", 100), 1),
         "record": list(record),
     }
+    if tensorboard:  # only when asked: the resolved config of other runs stays as it was
+        out["tensorboard"] = True
+    return out
 
 
 def _plot(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:

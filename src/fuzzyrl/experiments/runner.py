@@ -168,6 +168,34 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     resumed_at = None if ck is None else ck.checkpoint.timesteps
     budget = _Budget(cfg)
     path_kw = learn_options(agent, cfg)
+    events = _event_writer(cfg, folder, resumed_at)
+    try:
+        _learn_loop(task, cfg, agent, env, eval_env, log, rows, budget, path_kw, events, progress)
+    finally:
+        if events is not None:
+            events.close()
+    _finish(task, cfg, agent, rows, time.perf_counter() - start, resumed_at)
+    env.close()
+    eval_env.close()
+    return collect(task)
+
+
+def _event_writer(cfg: ExperimentConfig, folder: Path, resumed_at: int | None) -> Any:
+    """The TensorBoard event file of a run with ``metrics.tensorboard`` (``None`` without);
+    a resumed one drops what the killed session wrote past the checkpoint."""
+    if not cfg.metrics.get("tensorboard"):
+        return None
+    from fuzzyrl.experiments.tensorboard import FOLDER, EventWriter
+
+    return EventWriter(folder / FOLDER, None if resumed_at is None else resumed_at + 1)
+
+
+def _learn_loop(
+    task: RunTask, cfg: ExperimentConfig, agent: Any, env: Any, eval_env: Any, log: Any, rows: list[dict[str, Any]],
+    budget: _Budget, path_kw: dict[str, Any], events: Any, progress: Progress | None,
+) -> None:  # fmt: skip
+    """Learn chunk by chunk to the budget: a metric row after each chunk (evaluated when
+    due), a checkpoint every ``checkpoint_every`` steps and at the end."""
     while not budget.done(agent):
         t0 = agent.num_timesteps
         target = budget.next_boundary(t0)
@@ -187,16 +215,14 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
                 eval_seed(task.seed, t),
             )
         rows.append(metrics_row(agent, cfg, ev))
+        if events is not None:
+            events.scalars(t, {f"fuzzyrl/{k}": v for k, v in rows[-1].items() if k != "timesteps"})
         if finished or t % budget.every == 0:
-            checkpoint.save(folder, agent, env, log, rows)
+            checkpoint.save(Path(task.folder), agent, env, log, rows)
         if progress is not None:
             progress(task.run_id, t - t0)
         if task.parent_pid is not None and os.getppid() != task.parent_pid:
             os._exit(1)  # the driver died (e.g. kill -9): stop, the checkpoint is on disk
-    _finish(task, cfg, agent, rows, time.perf_counter() - start, resumed_at)
-    env.close()
-    eval_env.close()
-    return collect(task)
 
 
 def _checkpoint_loader(cfg: ExperimentConfig, env: Any, seed: int) -> Callable[[Path], Any]:
@@ -323,6 +349,8 @@ def collect(task: RunTask) -> dict[str, Any]:
 
     folder = Path(task.folder)
     files = {n: (folder / n).read_bytes() for n in _FILES if (folder / n).is_file()}
+    for p in sorted(folder.glob("tensorboard/events.out.tfevents.*")):  # metrics.tensorboard
+        files[f"tensorboard/{p.name}"] = p.read_bytes()
     summary = parse_json(files[SUMMARY], str(folder / SUMMARY))
     if not isinstance(summary, dict) or not isinstance(summary.get("final"), dict):
         raise SaveFileError(f"{folder / SUMMARY} is not a run summary; start over with --force")
