@@ -137,9 +137,12 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     observation without a message; `reset()` then starts a new match.
 
     ## Information
-    `reset()` and `step()` return `goals_scored`, `goals_conceded` (the learner team's goals
-    for and against since the match began), `ticks` (the match's tick) and `stalled` (no kick
-    for `max_episode_ticks` ticks: a frozen match; never seen in this version).
+    `reset()` and `step()` return `{"goals_scored": g, "goals_conceded": c, "ticks": t,
+    "stalled": b, "carried_reward": r}`: the learner team's goals for and against since the
+    match began, the match's tick, whether no kick happened for `max_episode_ticks` ticks (a
+    frozen match; never seen in this version), and the reward of goals scored after a
+    truncation and before the learners' next decision, which the next `step()` adds to its
+    reward (so no goal is lost).
 
     ## Arguments
     | argument | default | meaning |
@@ -208,7 +211,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         g = self.game
         assert g is not None
         return {"goals_scored": int(g.score[self.team]), "goals_conceded": int(g.score[1 - self.team]),
-                "ticks": int(g.tick_count), "stalled": self._stalled()}  # fmt: skip
+                "ticks": int(g.tick_count), "stalled": self._stalled(), "carried_reward": self._carry}  # fmt: skip
 
     def _play_to_decision(self) -> float:
         """Play on until the learners' next decision; the reward of the goals on the way.  Stops
@@ -253,7 +256,6 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         self._episode_start = self.game.tick_count
         self._carry += self._play_to_decision()
         info = self._info()
-        info["carried_reward"] = self._carry
         self.render_if_human()  # a decision can change the picture without a tick
         return self._observe(), info
 
