@@ -48,7 +48,9 @@ import numpy as np
 
 from fuzzyrl import _validation as v
 from fuzzyrl.agents.callbacks import BaseCallback, make_callback
+from fuzzyrl.agents import fql_compiled
 from fuzzyrl.agents.exploration import Exploration, RandomStream, make_exploration
+from fuzzyrl.agents.fql_compiled import total, weighted_sum
 from fuzzyrl.agents.progress import run_in_chunks
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
@@ -257,8 +259,8 @@ class FuzzyQLearning:
         out = []
         for o in range(len(self.a)):
             w = raw * self.concludes[o]
-            total = w.sum()
-            out.append(w / total if total > 0.0 else w)
+            tot = total(w)
+            out.append(w / tot if tot > 0.0 else w)
         return out
 
     def _choose(self, w: np.ndarray, o: int, greedy: bool) -> np.ndarray:
@@ -286,16 +288,16 @@ class FuzzyQLearning:
         if not w.any():
             default = self.system.outputs[o].default
             return 0.0 if default is None else float(default)
-        return float(w @ self.a[o][np.arange(self.m), c])
+        return weighted_sum(w, self.a[o][np.arange(self.m), c])
 
     def quality(self, w: np.ndarray, c: np.ndarray, o: int = 0) -> float:
         """Eq. 11: ``Σ_i w_i q[i, c_i]`` for output ``o``."""
-        return float(w @ self.q[o][np.arange(self.m), c])
+        return weighted_sum(w, self.q[o][np.arange(self.m), c])
 
     def value(self, obs: Any) -> list[float]:
         """``V(s) = Σ_i w_i(s) max_j q[i, j]`` per output."""
         ws = self._weights(self.strengths(obs))
-        return [float(w @ self.q[o].max(axis=1)) for o, w in enumerate(ws)]
+        return [weighted_sum(w, self.q[o].max(axis=1)) for o, w in enumerate(ws)]
 
     def update(self, choices: list[np.ndarray], weights: list[np.ndarray], reward: float, next_obs: Any,
                terminated: bool) -> list[float]:
@@ -308,7 +310,7 @@ class FuzzyQLearning:
         if raw_next is None:
             v_next = [0.0] * len(self.a)
         else:
-            v_next = [float(w @ self.q[o].max(axis=1)) for o, w in enumerate(self._weights(raw_next))]
+            v_next = [weighted_sum(w, self.q[o].max(axis=1)) for o, w in enumerate(self._weights(raw_next))]
         alpha = self.alpha.value(self.num_timesteps)
         tds = []
         rows = np.arange(self.m)
@@ -329,9 +331,14 @@ class FuzzyQLearning:
 
     # ------------------------------------------------------------------ learning
     def learn(self, total_timesteps: int | None = None, callback: Any = None, progress_bar: bool = False,
-              total_episodes: int | None = None) -> FuzzyQLearning:
+              total_episodes: int | None = None, fast_path: bool | None = None) -> FuzzyQLearning:
         """Interact with ``self.env`` for ``total_timesteps`` steps (and/or until
-        ``total_episodes`` episodes end), updating after each; a second call continues."""
+        ``total_episodes`` episodes end), updating after each; a second call continues.
+
+        ``fast_path=None`` runs the compiled loop of :mod:`fuzzyrl.agents.fql_compiled` when it
+        applies (a robot world; no callback, or one that only watches episodes), the same
+        numbers as the per-step path; ``True`` insists (a ConfigError says why it cannot);
+        ``False`` runs per step."""
         where = f"{type(self).__name__}.learn"
         if self.env is None:
             raise ConfigError(f"{where}: this agent was built without an env; use act() and update()")
@@ -347,7 +354,8 @@ class FuzzyQLearning:
             cb.init_callback(self)
             cb.on_training_start()
         bar = None if not progress_bar else ("steps" if total_timesteps is not None else "episodes")
-        run_in_chunks(self, n, max_eps, bar, lambda k, eps: self._learn_steps(k, eps, cb)[0])
+        fast = fql_compiled.fast_chunk(self, cb, fast_path, FuzzyQLearning)
+        run_in_chunks(self, n, max_eps, bar, fast or (lambda k, eps: self._learn_steps(k, eps, cb)[0]))
         if cb is not None:
             cb.on_training_end()
         return self

@@ -56,6 +56,11 @@ class ShapeCycle(gymnasium.Env[Any, Any]):
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         return self.envs[self.current].step(action)
 
+    @property
+    def robot_env(self) -> RobotWallFollowing:
+        """The shape stepped now (``step`` forwards to it unchanged: FQL's compiled loop steps it)."""
+        return self.envs[self.current]
+
 
 def controller(seed: int, q_init: float | str = 0.0, env: Any = None) -> FuzzyQLearning:
     """Table III with three steering interpretations per rule; with ``q_init=0`` its greedy

@@ -19,6 +19,9 @@ that many rays spread evenly over ``±sensor_cone`` about its direction (a wider
 e.g. ``sensor_rays=5, sensor_cone=π/4``), which reads the smallest ray distance.  Readings
 are measured from the robot's edge (ray distance − radius) and clipped to ``[0, max_range]``.
 
+The arithmetic of a step (move, sense, errors) is in :mod:`fuzzyrl.envs.robot.kernels`, shared
+with the compiled learner loops.
+
 Errors (seed 001 §II.B): ``E_pos`` is the distance from the robot's centre to the target;
 ``E_ang`` the angle from the heading to the direction of the target, wrapped to
 ``[−π, π)`` (positive = target on the left).
@@ -32,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fuzzyrl import _validation as v
-from fuzzyrl.envs.robot.geometry import _cast, _clearance
+from fuzzyrl.envs.robot import kernels as _k
+from fuzzyrl.envs.robot.geometry import _clearance
 from fuzzyrl.errors import ConfigError
 
 __all__ = ["RobotParams", "wrap_angle"]
@@ -103,29 +107,18 @@ class Body:
     def move(self, steer: float, speed: float) -> bool:
         """One kinematic step; returns True on a collision (the position is then kept)."""
         p = self.p
-        a = min(max(float(steer), -p.max_steer), p.max_steer)
-        s = min(max(float(speed), 0.0), p.max_speed)
-        th = wrap_angle(self.pose[2] + a)
-        self.pose[2] = th
-        nx = self.pose[0] + s * p.dt * math.cos(th)
-        ny = self.pose[1] + s * p.dt * math.sin(th)
-        if self.clearance_at(nx, ny) < p.radius:
-            return True
-        self.pose[0], self.pose[1] = nx, ny
-        return False
+        return bool(_k.move(self.pose, float(steer), float(speed), p.max_steer, p.max_speed, p.dt, p.radius,
+                            self.segments, self.circles))
 
     def sense(self) -> np.ndarray:
         """``[d_front, d_right, d_left]`` (see the module docstring), a new ``float64[3]``."""
         p = self.p
-        np.add(self._offsets, self.pose[2], out=self._angles)
-        _cast(float(self.pose[0]), float(self.pose[1]), self._angles, self.segments, self.circles,
-              p.max_range + p.radius, self._rays)
-        d = self._rays.reshape(3, p.sensor_rays).min(axis=1)
-        d -= p.radius
-        return np.clip(d, 0.0, p.max_range, out=d)
+        out = np.empty(3)
+        _k.sense(self.pose, self._offsets, self._angles, self._rays, self.segments, self.circles, p.max_range,
+                 p.radius, p.sensor_rays, out)
+        return out
 
     def errors(self, target: tuple[float, float]) -> tuple[float, float]:
         """``(E_pos, E_ang)`` to ``target``."""
-        dx = target[0] - self.pose[0]
-        dy = target[1] - self.pose[1]
-        return math.hypot(dx, dy), wrap_angle(math.atan2(dy, dx) - self.pose[2])
+        e_pos, e_ang = _k.errors(self.pose, float(target[0]), float(target[1]))
+        return float(e_pos), float(e_ang)

@@ -1,0 +1,499 @@
+"""Fuzzy Q-learning compiled on the robot worlds: rule firing, action choice, the TD update
+and the robot's step in one Numba kernel (:func:`fql_run`).
+
+:class:`~fuzzyrl.agents.fuzzy_q_learning.FuzzyQLearning` hands ``learn()`` to
+:func:`fast_chunk` when its env is a robot world (``RobotGoalSeeking``,
+``RobotWallFollowing``, ``RobotObstacleAvoidance``, alone or behind ``TimeLimit``,
+Gymnasium's order and passive checkers and :class:`~fuzzyrl.envs.robot.GoalSeekingBlend`, or
+an env that forwards its steps unchanged to one — see :class:`RobotWorld`).  The kernel runs
+the per-step path's arithmetic in the same order (the reductions are the sequential
+:func:`weighted_sum` and :func:`total` the per-step path calls too; the robot's step is
+:mod:`fuzzyrl.envs.robot.kernels`, which the Python env calls) and reads the agent's
+uniforms from a block of its generator (:class:`~fuzzyrl.agents.streams.UniformBlock`: the
+same doubles, in the same order, as the per-step ``rng.random()`` calls), so for the same
+seed both paths give the same episode returns and q-values bit for bit (tested).  Resets
+(the env's start draws) stay in Python: the kernel returns at every episode's end.
+
+:class:`GreedyController` is the learned controller as a policy ``obs -> action``;
+:func:`greedy_rollout` runs it for an episode in the same kernel (no learning, no draws).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import math
+
+import numpy as np
+from gymnasium.wrappers import OrderEnforcing, PassiveEnvChecker, TimeLimit
+from numba import njit
+
+from fuzzyrl.agents.callbacks import BaseCallback, CallbackList
+from fuzzyrl.agents.exploration import BOLTZMANN, EPSILON_GREEDY
+from fuzzyrl.agents.fast import SCHEDULE_KINDS, _sched
+from fuzzyrl.agents.streams import UniformBlock
+from fuzzyrl.envs.robot import kernels as rk
+from fuzzyrl.envs.robot.base import RobotEnv
+from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking
+from fuzzyrl.envs.robot.obstacle_avoidance import GoalSeekingBlend, RobotObstacleAvoidance
+from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
+from fuzzyrl.errors import ConfigError
+from fuzzyrl.fuzzy import compile_system
+from fuzzyrl.fuzzy.kernels import H_CLIP, H_KIND, H_NOUT, H_NRULES, H_NTIN, H_STACK, fire_strengths, run_range
+
+__all__ = ["GreedyController", "RobotWorld", "fast_chunk", "fql_run", "greedy_rollout", "total", "weighted_sum"]
+
+KINDS: dict[type, int] = {RobotGoalSeeking: rk.GOAL, RobotWallFollowing: rk.WALL, RobotObstacleAvoidance: rk.OBSTACLE}
+#: uniforms per block (the kernel returns to have it refilled when a step might need more)
+BLOCK = 1 << 15
+# kernel statuses
+DONE, EPISODE_END, NEED_DRAWS = 0, 1, 2
+# blend vector: on, near, far
+BL_ON, BL_NEAR, BL_FAR, BL_SHARE, BL_SIZE = 0, 1, 2, 3, 4
+
+
+# ---------------------------------------------------------------------- the shared reductions
+@njit(cache=True, nogil=True)
+def weighted_sum(w: np.ndarray, x: np.ndarray) -> float:  # pragma: no cover - compiled
+    """``Σ_i w_i x_i``, summed in index order (the per-step path and the kernel both use it)."""
+    s = 0.0
+    for i in range(w.shape[0]):
+        s += w[i] * x[i]
+    return s
+
+
+@njit(cache=True, nogil=True)
+def total(w: np.ndarray) -> float:  # pragma: no cover - compiled
+    """``Σ_i w_i`` in index order."""
+    s = 0.0
+    for i in range(w.shape[0]):
+        s += w[i]
+    return s
+
+
+# ---------------------------------------------------------------------- kernel pieces
+@njit(cache=True, nogil=True, inline="always")
+def _strengths(obs: Any, inputs: Any, lo: Any, hi: Any, I: Any, F: Any, x: Any, mu: Any,  # noqa: E741, N803
+               stack: Any, raw: Any) -> None:  # pragma: no cover - compiled
+    for i in range(inputs.shape[0]):
+        x[i] = min(max(obs[inputs[i]], lo[i]), hi[i])
+    fire_strengths(x, I, F, mu, stack, raw)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _weights(raw: Any, conc: Any, w: Any) -> None:  # pragma: no cover - compiled
+    """Per output, the strengths of the rules concluding it, normalized (eq. 10's w_i)."""
+    for o in range(conc.shape[0]):
+        for i in range(raw.shape[0]):
+            w[o, i] = raw[i] * conc[o, i]
+        tot = total(w[o])
+        if tot > 0.0:
+            for i in range(raw.shape[0]):
+                w[o, i] = w[o, i] / tot
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _best(Q: Any, o: int, i: int, n: int) -> int:  # noqa: N803  # pragma: no cover - compiled
+    b = 0
+    for j in range(1, n):
+        if Q[o, i, j] > Q[o, i, b]:
+            b = j
+    return b
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _select(Q: Any, o: int, i: int, n: int, expl: int, param: float, u: Any,  # noqa: N803
+            pos: int) -> tuple[int, int]:  # pragma: no cover - compiled
+    """``Exploration.select`` on row ``Q[o, i, :n]`` with the uniforms at ``u[pos:]``."""
+    if expl == BOLTZMANN:
+        best = Q[o, i, 0]
+        for j in range(1, n):
+            if Q[o, i, j] > best:
+                best = Q[o, i, j]
+        tot = 0.0
+        for j in range(n):
+            tot += math.exp((Q[o, i, j] - best) / param)
+        x = u[pos] * tot
+        acc = 0.0
+        for j in range(n - 1):
+            acc += math.exp((Q[o, i, j] - best) / param)
+            if x < acc:
+                return j, pos + 1
+        return n - 1, pos + 1
+    if expl == EPSILON_GREEDY:
+        pos += 1
+        if u[pos - 1] < param:
+            a = int(u[pos] * n)
+            return (a if a < n else n - 1), pos + 1
+    best = Q[o, i, 0]
+    first = 0
+    ties = 1
+    for j in range(1, n):
+        v = Q[o, i, j]
+        if v > best:
+            best, first, ties = v, j, 1
+        elif v == best:
+            ties += 1
+    if ties == 1:
+        return first, pos
+    pick = min(int(u[pos] * ties), ties - 1)
+    for j in range(n):
+        if Q[o, i, j] == best:
+            if pick == 0:
+                return j, pos + 1
+            pick -= 1
+    return n - 1, pos + 1
+
+
+@njit(cache=True, nogil=True)
+def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inputs: Any,  # noqa: E741, N803
+            conc: Any, A: Any, Q: Any, ncand: Any, defaults: Any, expl: Any, alpha: Any, gamma: float,  # noqa: N803
+            u: Any, upos: Any, draws: int, task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: Any,
+            offsets: Any, blend: Any, gI: Any, gF: Any, obs: Any, loop: Any, ret: Any,  # noqa: N803
+            trace: Any) -> int:  # pragma: no cover - compiled
+    """Up to ``n_steps`` steps of fuzzy Q-learning (``learning``) or of the greedy controller
+    from the observation ``obs``; returns ``EPISODE_END`` when an episode ended (terminated or
+    truncated: its last observation is in ``obs``), ``NEED_DRAWS`` when fewer than ``draws``
+    uniforms are left in ``u`` (a step may take that many), else ``DONE``.
+
+    ``loop`` (int64): ``[t, episode length, TimeLimit's elapsed steps, its limit (-1: none),
+    steps done]``; ``ret[0]`` the episode's return; ``trace`` (rows ≥ steps, or empty) gets the
+    distances after each step."""
+    m = raw_len = conc.shape[1]
+    n_out = conc.shape[0]
+    kind = int(task[rk.TK_KIND])
+    x = np.empty(inputs.shape[0])
+    mu = np.empty(max(I[H_NTIN], 1))
+    stack = np.empty(max(I[H_STACK], 1))
+    raw = np.empty(raw_len)
+    w = np.empty((n_out, m))
+    w2 = np.empty((n_out, m))
+    c = np.zeros((n_out, m), dtype=np.int64)
+    act = np.empty(max(n_out, 2))
+    scratch = np.empty(2 * offsets.shape[0] + 3)
+    gx = np.empty((1, 2))
+    gw = np.empty((1, max(gI[H_NRULES], 1)))
+    gy = np.empty((1, max(gI[H_NOUT], 1)))
+    pos = upos[0]
+    _strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
+    status = DONE
+    k = 0
+    while k < n_steps:
+        if learning and pos + draws > u.shape[0]:
+            status = NEED_DRAWS
+            break
+        t = loop[0]
+        # the agent: weights, choices, action (eqs. 10)
+        _weights(raw, conc, w)
+        param = _sched(int(expl[0]), expl[1], expl[2], expl[3], t)
+        for o in range(n_out):
+            n = ncand[o]
+            for i in range(m):
+                if n == 1 or not w[o, i] > 0.0:
+                    c[o, i] = 0
+                elif learning:
+                    j, pos = _select(Q, o, i, n, int(expl[5]), param, u, pos)
+                    c[o, i] = j
+                else:
+                    c[o, i] = _best(Q, o, i, n)
+            fired = False
+            s = 0.0
+            for i in range(m):
+                fired = fired or w[o, i] != 0.0
+                s += w[o, i] * A[o, i, c[o, i]]
+            act[o] = s if fired else defaults[o]
+        steer = act[0]
+        speed = task[rk.TK_MAX_SPEED] if kind == rk.GOAL else act[1]
+        if blend[BL_ON] != 0.0:  # GoalSeekingBlend.action
+            gx[0, 0] = st[rk.ST_EPOS]
+            gx[0, 1] = st[rk.ST_EANG]
+            run_range(gx, gI, gF, gw, gy, 0, 1)
+            goal = gy[0, 0]
+            span = blend[BL_FAR] - blend[BL_NEAR]
+            mu0 = min(max((st[rk.ST_D0] - blend[BL_NEAR]) / span, 0.0), 1.0)
+            side_d = st[rk.ST_D0 + 2] if goal > 0.0 else st[rk.ST_D0 + 1]
+            side = min(max((side_d - blend[BL_NEAR]) / span, 0.0), 1.0)
+            wt = min(abs(goal) / task[rk.TK_MAX_STEER], 1.0)
+            f = mu0 * (1.0 - wt + wt * side)
+            blend[BL_SHARE] = f
+            steer, speed = f * goal + (1.0 - f) * steer, f * task[rk.TK_MAX_SPEED] + (1.0 - f) * speed
+        r, term = rk.robot_step(task, st, pose, path, steer, speed, seg, circ, offsets, scratch, obs)
+        trunc = False
+        if loop[3] >= 0:
+            loop[2] += 1
+            trunc = loop[2] >= loop[3]
+        if trace.shape[0] > k:
+            for j in range(3):
+                trace[k, j] = st[rk.ST_D0 + j]
+        _strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
+        if learning:  # Table II steps 9-11
+            _weights(raw, conc, w2)
+            a_t = _sched(int(alpha[0]), alpha[1], alpha[2], alpha[3], t)
+            for o in range(n_out):
+                n = ncand[o]
+                v_next = 0.0
+                if not term:
+                    for i in range(m):
+                        best = Q[o, i, 0]
+                        for j in range(1, n):
+                            if Q[o, i, j] > best:
+                                best = Q[o, i, j]
+                        v_next += w2[o, i] * best
+                q_sa = 0.0
+                for i in range(m):
+                    q_sa += w[o, i] * Q[o, i, c[o, i]]
+                td = r + gamma * v_next - q_sa
+                step = a_t * td
+                for i in range(m):
+                    Q[o, i, c[o, i]] = Q[o, i, c[o, i]] + step * w[o, i]
+            loop[0] = t + 1
+        ret[0] += r
+        loop[1] += 1
+        k += 1
+        if term or trunc:
+            status = EPISODE_END
+            break
+    upos[0] = pos
+    loop[4] = k
+    return status
+
+
+# ---------------------------------------------------------------------- the world
+class RobotWorld:
+    """What the kernel needs to step a robot env through its wrappers.
+
+    Accepted: the robot envs of :data:`KINDS` (exactly those classes, no render mode), wrapped
+    by at most one ``TimeLimit``, one ``GoalSeekingBlend`` (its goal system clipping its inputs,
+    Sugeno or center average) and Gymnasium's ``OrderEnforcing`` / ``PassiveEnvChecker``; the
+    innermost env may instead be any env with a ``robot_env`` attribute naming the robot env
+    its ``step`` forwards to unchanged (it may change at every reset, like the reproduction's
+    cycle of wall shapes)."""
+
+    def __init__(self, env: Any) -> None:
+        self.limit: TimeLimit | None = None
+        self.blend: GoalSeekingBlend | None = None
+        self.reason: str | None = None
+        e = env
+        while hasattr(e, "env") and not isinstance(e, RobotEnv):
+            if isinstance(e, TimeLimit) and self.limit is None:
+                self.limit = e
+            elif type(e) is GoalSeekingBlend and self.blend is None:
+                self.blend = e
+            elif not isinstance(e, OrderEnforcing | PassiveEnvChecker):
+                self.reason = f"the wrapper {type(e).__name__} is not one the compiled loop emulates"
+                return
+            e = e.env
+        self.core = e
+        if self.blend is not None:
+            comp = compile_system(self.blend.goal_system)
+            if comp.ints[H_KIND] != 1 or comp.ints[H_CLIP] != 1:
+                self.reason = "GoalSeekingBlend's goal system is not a clipping Sugeno/center-average system"
+                return
+            self.goal_ints, self.goal_floats = comp.ints, comp.floats
+            self.goal_output = comp.output_names.index(self.blend.output)
+            if self.goal_output != 0:
+                self.reason = "GoalSeekingBlend's goal output is not the system's first"
+                return
+        self.reason = self.robot_refusal(self.robot())
+
+    def robot(self) -> Any:
+        """The robot env stepped now."""
+        return self.core if isinstance(self.core, RobotEnv) else getattr(self.core, "robot_env", None)
+
+    def robot_refusal(self, robot: Any) -> str | None:
+        if type(robot) not in KINDS:
+            return (f"the env {type(self.core).__name__} is not one of the robot worlds {[k.__name__ for k in KINDS]} "
+                    "(nor forwards to one through a robot_env attribute)")
+        if robot.render_mode is not None:
+            return f"render_mode={robot.render_mode!r} draws every step (the per-step path does)"
+        if self.blend is not None and type(robot) is not RobotObstacleAvoidance:
+            return "GoalSeekingBlend is emulated on RobotObstacleAvoidance only"
+        return None
+
+    def blend_vector(self) -> np.ndarray:
+        b = np.zeros(BL_SIZE)
+        if self.blend is not None:
+            b[BL_ON], b[BL_NEAR], b[BL_FAR], b[BL_SHARE] = 1.0, self.blend.near, self.blend.far, self.blend.last_share
+        return b
+
+    def goal_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.blend is None:
+            return np.zeros(16, dtype=np.int64), np.zeros(1)
+        return self.goal_ints, self.goal_floats
+
+
+def _episode_watcher(cb: BaseCallback | None) -> bool:
+    """Whether ``cb`` only watches episodes (``on_step`` and ``_on_step`` not overridden)."""
+    if cb is None:
+        return True
+    if isinstance(cb, CallbackList):
+        return all(_episode_watcher(c) for c in cb.callbacks)
+    kind = type(cb)
+    return kind.on_step is BaseCallback.on_step and kind._on_step is BaseCallback._on_step
+
+
+_AGENT_METHODS = ("strengths", "_weights", "_choose", "_act_raw", "_infer", "quality", "_update_raw")
+
+
+def refusal(agent: Any, cb: BaseCallback | None, base: type) -> str | None:
+    """Why :func:`fast_chunk` cannot run ``agent`` (``base``: the class whose arithmetic the
+    kernel is), or None."""
+    if any(getattr(type(agent), n) is not getattr(base, n) for n in _AGENT_METHODS):
+        return f"{type(agent).__name__} overrides the per-step arithmetic"
+    if not isinstance(agent.rng, np.random.Generator):
+        return "the agent's random stream is scripted (verification mode runs per step)"
+    if not agent.exploration.compiled:
+        return f"the exploration {agent.exploration.to_dict()} runs per step only"
+    kinds = [agent.exploration.params()[0], float(agent.alpha.code)]
+    if not all(k in SCHEDULE_KINDS for k in kinds):
+        return "a schedule the compiled loop does not evaluate"
+    if not _episode_watcher(cb):
+        return "a callback that watches every step runs on the per-step path (one that only overrides " \
+               "on_episode_end runs compiled)"
+    world = RobotWorld(agent.env)
+    return world.reason
+
+
+class _Packed:
+    """The agent's arrays in the kernel's layout (q copied back by :meth:`store`)."""
+
+    def __init__(self, agent: Any) -> None:
+        fis = agent.fis
+        self.I, self.F, self.lo, self.hi = fis.ints, fis.floats, np.asarray(fis.lo, float), np.asarray(fis.hi, float)
+        self.inputs = np.ascontiguousarray(agent.inputs, dtype=np.int64)
+        self.conc = agent.concludes.astype(np.float64)
+        n_out, m = self.conc.shape
+        self.ncand = np.array([a.shape[1] for a in agent.a], dtype=np.int64)
+        nmax = int(self.ncand.max())
+        self.A = np.zeros((n_out, m, nmax))
+        self.Q = np.zeros((n_out, m, nmax))
+        for o in range(n_out):
+            self.A[o, :, : self.ncand[o]] = agent.a[o]
+            self.Q[o, :, : self.ncand[o]] = agent.q[o]
+        self.defaults = np.array([0.0 if v.default is None else float(v.default) for v in agent.system.outputs])
+        ex = agent.exploration
+        self.expl = np.zeros(6)
+        self.expl[:5] = ex.params()
+        self.expl[5] = ex.code
+        self.alpha = np.zeros(5)
+        self.alpha[0] = agent.alpha.code
+        self.alpha[1:] = agent.alpha.params()
+        self.gamma = float(agent.gamma)
+        self.draws = 2 * m * int(np.sum(self.ncand > 1))
+
+    def store(self, agent: Any) -> None:
+        for o, q in enumerate(agent.q):
+            q[:] = self.Q[o, :, : self.ncand[o]]
+
+
+def _run(pk: _Packed, world: RobotWorld, robot: Any, n: int, learning: bool, obs: np.ndarray, loop: np.ndarray,
+         ret: np.ndarray, u: np.ndarray, upos: np.ndarray, trace: np.ndarray) -> int:
+    """One kernel call on ``robot``'s current episode; its state is read before and written back after."""
+    task = rk.task_vector(robot, KINDS[type(robot)])
+    st = rk.read_state(robot)
+    pose, path, seg, circ, offsets = rk.episode_arrays(robot)
+    blend = world.blend_vector()
+    g_i, g_f = world.goal_arrays()
+    limit = world.limit
+    loop[2] = 0 if limit is None else limit._elapsed_steps
+    loop[3] = -1 if limit is None else limit._max_episode_steps
+    try:
+        status = fql_run(n, learning, pk.I, pk.F, pk.lo, pk.hi, pk.inputs, pk.conc, pk.A, pk.Q, pk.ncand,
+                         pk.defaults, pk.expl, pk.alpha, pk.gamma, u, upos, pk.draws, task, st, pose, path,
+                         seg, circ, offsets, blend, g_i, g_f, obs, loop, ret,
+                         trace)
+    finally:
+        rk.write_state(robot, st)
+        if limit is not None:
+            limit._elapsed_steps = int(loop[2])
+        if world.blend is not None:
+            world.blend.last_share = float(blend[BL_SHARE])
+    return int(status)
+
+
+def fast_chunk(agent: Any, cb: BaseCallback | None, fast_path: bool | None, base: type) -> Any:
+    """The chunk function ``(n_steps, max_episodes) -> go on`` of ``agent.learn`` on the
+    compiled path, or None for the per-step path (``fast_path=None``: compiled when it
+    applies; ``True``: insist, a ConfigError says why not; ``False``: per step)."""
+    if fast_path is False:
+        return None
+    reason = refusal(agent, cb, base)
+    if reason is not None:
+        if fast_path:
+            raise ConfigError(f"{type(agent).__name__}.learn: fast_path=True is not possible: {reason}")
+        return None
+    world = RobotWorld(agent.env)
+    return lambda n, max_eps: _learn(agent, world, cb, n, max_eps)
+
+
+def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int, max_episodes: int) -> bool:
+    """``FuzzyQLearning._learn_steps`` on the compiled path (the same numbers)."""
+    pk = _Packed(agent)
+    block = UniformBlock(agent.rng, max(min(BLOCK, pk.draws * n_steps), pk.draws, 1))
+    u = block.draw(block.buf.size)
+    upos = np.zeros(1, dtype=np.int64)
+    loop = np.zeros(5, dtype=np.int64)
+    ret = np.zeros(1)
+    none = np.empty((0, 3))
+    episodes, done = 0, 0
+    try:
+        while done < n_steps and episodes != max_episodes:
+            robot = world.robot()
+            reason = world.robot_refusal(robot)
+            if reason is not None:
+                raise ConfigError(f"{type(agent).__name__}.learn: the env now steps {type(robot).__name__}: {reason}")
+            obs = np.array(agent._obs, dtype=np.float64)
+            loop[0], loop[1], ret[0] = agent.num_timesteps, agent._ep_len, agent._ep_return
+            try:
+                status = _run(pk, world, robot, n_steps - done, True, obs, loop, ret, u, upos, none)
+            finally:
+                agent.num_timesteps, agent._ep_len, agent._ep_return = int(loop[0]), int(loop[1]), float(ret[0])
+                agent._obs = obs
+                done += int(loop[4])
+            if cb is not None:
+                cb.num_timesteps = agent.num_timesteps
+                cb.n_calls += int(loop[4])
+            if status == NEED_DRAWS:
+                block.settle(int(upos[0]))
+                u[:] = block.draw(u.size)
+                upos[0] = 0
+            elif status == EPISODE_END:
+                episodes += 1
+                agent.episode_returns.append(agent._ep_return)
+                agent.episode_lengths.append(agent._ep_len)
+                if cb is not None:
+                    cb.on_episode_end(agent._ep_return, agent._ep_len)
+                agent._reset_env()
+    finally:
+        block.settle(int(upos[0]))
+        pk.store(agent)
+    return True
+
+
+# ---------------------------------------------------------------------- the greedy controller
+class GreedyController:
+    """``agent``'s greedy controller as a policy: ``policy(obs)`` is ``agent.predict(obs)[0]``;
+    :func:`greedy_rollout` runs it compiled."""
+
+    def __init__(self, agent: Any) -> None:
+        self.agent = agent
+
+    def __call__(self, obs: Any) -> Any:
+        return self.agent.predict(obs)[0]
+
+
+def greedy_rollout(agent: Any, env: Any, obs: Any, max_steps: int, base: type) -> tuple[float, int, np.ndarray] | None:
+    """Run ``agent``'s greedy controller on ``env`` (just reset, at ``obs``) for at most
+    ``max_steps`` steps or until the episode ends: ``(return, steps, distances after each
+    step)``, or None when the compiled loop cannot run it (use the policy per step)."""
+    world = RobotWorld(env)
+    if world.reason is not None or any(getattr(type(agent), n) is not getattr(base, n) for n in _AGENT_METHODS):
+        return None
+    pk = _Packed(agent)
+    trace = np.zeros((max_steps, 3))
+    loop = np.zeros(5, dtype=np.int64)
+    ret = np.zeros(1)
+    _run(pk, world, world.robot(), max_steps, False, np.array(obs, dtype=np.float64), loop, ret, np.zeros(1),
+         np.zeros(1, dtype=np.int64), trace)
+    return float(ret[0]), int(loop[4]), trace[: int(loop[4])]
+
