@@ -20,9 +20,8 @@ seed both paths give the same episode returns and q-values bit for bit (tested).
 
 from __future__ import annotations
 
-from typing import Any
-
 import math
+from typing import Any
 
 import numpy as np
 from gymnasium.wrappers import OrderEnforcing, PassiveEnvChecker, TimeLimit
@@ -150,7 +149,8 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
             conc: Any, A: Any, Q: Any, ncand: Any, defaults: Any, expl: Any, alpha: Any, gamma: float,  # noqa: N803
             u: Any, upos: Any, draws: int, task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: Any,
             offsets: Any, blend: Any, gI: Any, gF: Any, obs: Any, loop: Any, ret: Any,  # noqa: N803
-            trace: Any) -> int:  # pragma: no cover - compiled
+            trace: Any, resets: bool, env_u: Any, env_upos: Any, ep_rets: Any, ep_lens: Any,
+            max_eps: int) -> int:  # pragma: no cover - compiled
     """Up to ``n_steps`` steps of fuzzy Q-learning (``learning``) or of the greedy controller
     from the observation ``obs``; returns ``EPISODE_END`` when an episode ended (terminated or
     truncated: its last observation is in ``obs``), ``NEED_DRAWS`` when fewer than ``draws``
@@ -158,7 +158,13 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
 
     ``loop`` (int64): ``[t, episode length, TimeLimit's elapsed steps, its limit (-1: none),
     steps done]``; ``ret[0]`` the episode's return; ``trace`` (rows ≥ steps, or empty) gets the
-    distances after each step."""
+    distances after each step.
+
+    With ``resets`` (a scenario of one start box, no callback) an episode's end is recorded in
+    ``ep_rets``/``ep_lens`` (``loop[5]`` of them) and the env reset here from its uniforms
+    ``env_u`` at ``env_upos[0]`` (:func:`~fuzzyrl.envs.robot.kernels.reset_one_box`), until
+    ``max_eps`` episodes (−1: no limit) or the buffers are full, or the uniforms run short:
+    then ``EPISODE_END`` hands the last reset to Python."""
     m = raw_len = conc.shape[1]
     n_out = conc.shape[0]
     kind = int(task[rk.TK_KIND])
@@ -252,7 +258,23 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
         k += 1
         if term or trunc:
             status = EPISODE_END
-            break
+            if not resets:
+                break
+            ne = loop[5]
+            ep_rets[ne] = ret[0]
+            ep_lens[ne] = loop[1]
+            loop[5] = ne + 1
+            if ne + 1 == max_eps or ne + 1 == ep_rets.shape[0]:
+                break
+            epos = rk.reset_one_box(task, st, pose, path, seg, circ, offsets, scratch, env_u, env_upos[0], obs)
+            if epos < 0:
+                break
+            env_upos[0] = epos
+            status = DONE
+            loop[1] = 0
+            loop[2] = 0
+            ret[0] = 0.0
+            _strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
     upos[0] = pos
     loop[4] = k
     return status
@@ -271,29 +293,31 @@ class RobotWorld:
 
     def __init__(self, env: Any) -> None:
         self.limit: TimeLimit | None = None
-        self.blend: GoalSeekingBlend | None = None
+        self.blend_wrapper: GoalSeekingBlend | None = None
         self.reason: str | None = None
+        self._constants: dict[int, tuple[np.ndarray, ...]] = {}
         e = env
         while hasattr(e, "env") and not isinstance(e, RobotEnv):
             if isinstance(e, TimeLimit) and self.limit is None:
                 self.limit = e
-            elif type(e) is GoalSeekingBlend and self.blend is None:
-                self.blend = e
+            elif type(e) is GoalSeekingBlend and self.blend_wrapper is None:
+                self.blend_wrapper = e
             elif not isinstance(e, OrderEnforcing | PassiveEnvChecker):
                 self.reason = f"the wrapper {type(e).__name__} is not one the compiled loop emulates"
                 return
             e = e.env
         self.core = e
-        if self.blend is not None:
-            comp = compile_system(self.blend.goal_system)
+        if self.blend_wrapper is not None:
+            comp = compile_system(self.blend_wrapper.goal_system)
             if comp.ints[H_KIND] != 1 or comp.ints[H_CLIP] != 1:
                 self.reason = "GoalSeekingBlend's goal system is not a clipping Sugeno/center-average system"
                 return
             self.goal_ints, self.goal_floats = comp.ints, comp.floats
-            self.goal_output = comp.output_names.index(self.blend.output)
+            self.goal_output = comp.output_names.index(self.blend_wrapper.output)
             if self.goal_output != 0:
                 self.reason = "GoalSeekingBlend's goal output is not the system's first"
                 return
+        self._blend_arrays()
         self.reason = self.robot_refusal(self.robot())
 
     def robot(self) -> Any:
@@ -306,20 +330,24 @@ class RobotWorld:
                     "(nor forwards to one through a robot_env attribute)")
         if robot.render_mode is not None:
             return f"render_mode={robot.render_mode!r} draws every step (the per-step path does)"
-        if self.blend is not None and type(robot) is not RobotObstacleAvoidance:
+        if self.blend_wrapper is not None and type(robot) is not RobotObstacleAvoidance:
             return "GoalSeekingBlend is emulated on RobotObstacleAvoidance only"
         return None
 
-    def blend_vector(self) -> np.ndarray:
-        b = np.zeros(BL_SIZE)
-        if self.blend is not None:
-            b[BL_ON], b[BL_NEAR], b[BL_FAR], b[BL_SHARE] = 1.0, self.blend.near, self.blend.far, self.blend.last_share
-        return b
+    def constants(self, robot: Any) -> tuple[np.ndarray, ...]:
+        """``(task vector, pose, path, segments, circles, ray offsets)`` of ``robot`` (cached)."""
+        key = id(robot)
+        if key not in self._constants:
+            self._constants[key] = (rk.task_vector(robot, KINDS[type(robot)]), *rk.episode_arrays(robot))
+        return self._constants[key]
 
-    def goal_arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        if self.blend is None:
-            return np.zeros(16, dtype=np.int64), np.zeros(1)
-        return self.goal_ints, self.goal_floats
+    def _blend_arrays(self) -> None:
+        self.blend = np.zeros(BL_SIZE)
+        self.goal_arrays: tuple[np.ndarray, np.ndarray] = (np.zeros(16, dtype=np.int64), np.zeros(1))
+        b = self.blend_wrapper
+        if b is not None:
+            self.blend[BL_ON], self.blend[BL_NEAR], self.blend[BL_FAR] = 1.0, b.near, b.far
+            self.goal_arrays = (self.goal_ints, self.goal_floats)
 
 
 def _episode_watcher(cb: BaseCallback | None) -> bool:
@@ -387,28 +415,56 @@ class _Packed:
 
 
 def _run(pk: _Packed, world: RobotWorld, robot: Any, n: int, learning: bool, obs: np.ndarray, loop: np.ndarray,
-         ret: np.ndarray, u: np.ndarray, upos: np.ndarray, trace: np.ndarray) -> int:
+         ret: np.ndarray, u: np.ndarray, upos: np.ndarray, trace: np.ndarray, resets: _Resets | None = None) -> int:
     """One kernel call on ``robot``'s current episode; its state is read before and written back after."""
-    task = rk.task_vector(robot, KINDS[type(robot)])
+    task, pose, path, seg, circ, offsets = world.constants(robot)
     st = rk.read_state(robot)
-    pose, path, seg, circ, offsets = rk.episode_arrays(robot)
-    blend = world.blend_vector()
-    g_i, g_f = world.goal_arrays()
+    blend = world.blend
+    g_i, g_f = world.goal_arrays
     limit = world.limit
     loop[2] = 0 if limit is None else limit._elapsed_steps
     loop[3] = -1 if limit is None else limit._max_episode_steps
+    if world.blend_wrapper is not None:
+        blend[BL_SHARE] = world.blend_wrapper.last_share
+    rs = resets if resets is not None else _NO_RESETS
     try:
         status = fql_run(n, learning, pk.I, pk.F, pk.lo, pk.hi, pk.inputs, pk.conc, pk.A, pk.Q, pk.ncand,
                          pk.defaults, pk.expl, pk.alpha, pk.gamma, u, upos, pk.draws, task, st, pose, path,
-                         seg, circ, offsets, blend, g_i, g_f, obs, loop, ret,
-                         trace)
+                         seg, circ, offsets, blend, g_i, g_f, obs, loop, ret, trace, rs.on, rs.u, rs.upos,
+                         rs.rets, rs.lens, rs.max_eps)
     finally:
         rk.write_state(robot, st)
         if limit is not None:
-            limit._elapsed_steps = int(loop[2])
-        if world.blend is not None:
-            world.blend.last_share = float(blend[BL_SHARE])
+            limit._elapsed_steps = int(loop[2])  # type: ignore[assignment]
+        if world.blend_wrapper is not None:
+            world.blend_wrapper.last_share = float(blend[BL_SHARE])
     return int(status)
+
+
+class _Resets:
+    """The kernel's resets: the env's uniforms and the episodes ended inside the kernel."""
+
+    def __init__(self, robot: Any | None, on: bool, size: int = 4096) -> None:
+        self.on = on
+        self.block = UniformBlock(robot.np_random, 3 * rk.RESET_ATTEMPTS * 8) if on and robot is not None else None
+        self.u = np.zeros(1) if self.block is None else self.block.draw(self.block.buf.size)
+        self.upos = np.zeros(1, dtype=np.int64)
+        self.rets = np.zeros(size)
+        self.lens = np.zeros(size, dtype=np.int64)
+        self.max_eps = -1
+
+    def settle(self) -> None:
+        """Leave the env's generator after the uniforms the kernel used."""
+        if self.block is not None:
+            self.block.settle(int(self.upos[0]))
+
+    def refill(self) -> None:
+        if self.block is not None:
+            self.u[:] = self.block.draw(self.u.size)
+            self.upos[0] = 0
+
+
+_NO_RESETS = _Resets(None, False, 1)
 
 
 def fast_chunk(agent: Any, cb: BaseCallback | None, fast_path: bool | None, base: type) -> Any:
@@ -432,10 +488,13 @@ def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int,
     block = UniformBlock(agent.rng, max(min(BLOCK, pk.draws * n_steps), pk.draws, 1))
     u = block.draw(block.buf.size)
     upos = np.zeros(1, dtype=np.int64)
-    loop = np.zeros(5, dtype=np.int64)
+    loop = np.zeros(6, dtype=np.int64)
     ret = np.zeros(1)
     none = np.empty((0, 3))
     episodes, done = 0, 0
+    robot = world.robot()
+    # resets inside the kernel: a robot env itself (not a forwarding env), one start box, no callback
+    rs = _Resets(robot, cb is None and world.core is robot and len(robot.world.starts) == 1)
     try:
         while done < n_steps and episodes != max_episodes:
             robot = world.robot()
@@ -444,26 +503,36 @@ def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int,
                 raise ConfigError(f"{type(agent).__name__}.learn: the env now steps {type(robot).__name__}: {reason}")
             obs = np.array(agent._obs, dtype=np.float64)
             loop[0], loop[1], ret[0] = agent.num_timesteps, agent._ep_len, agent._ep_return
+            loop[5] = 0
+            rs.max_eps = -1 if max_episodes < 0 else max_episodes - episodes
             try:
-                status = _run(pk, world, robot, n_steps - done, True, obs, loop, ret, u, upos, none)
+                status = _run(pk, world, robot, n_steps - done, True, obs, loop, ret, u, upos, none, rs)
             finally:
                 agent.num_timesteps, agent._ep_len, agent._ep_return = int(loop[0]), int(loop[1]), float(ret[0])
                 agent._obs = obs
                 done += int(loop[4])
+                rs.settle()
             if cb is not None:
                 cb.num_timesteps = agent.num_timesteps
                 cb.n_calls += int(loop[4])
+            ended = int(loop[5])
+            if ended:  # episodes ended and reset inside the kernel (the last one maybe not reset)
+                agent.episode_returns.extend(rs.rets[:ended].tolist())
+                agent.episode_lengths.extend(rs.lens[:ended].tolist())
+                episodes += ended
             if status == NEED_DRAWS:
                 block.settle(int(upos[0]))
                 u[:] = block.draw(u.size)
                 upos[0] = 0
             elif status == EPISODE_END:
-                episodes += 1
-                agent.episode_returns.append(agent._ep_return)
-                agent.episode_lengths.append(agent._ep_len)
-                if cb is not None:
-                    cb.on_episode_end(agent._ep_return, agent._ep_len)
+                if not ended:
+                    episodes += 1
+                    agent.episode_returns.append(agent._ep_return)
+                    agent.episode_lengths.append(agent._ep_len)
+                    if cb is not None:
+                        cb.on_episode_end(agent._ep_return, agent._ep_len)
                 agent._reset_env()
+            rs.refill()
     finally:
         block.settle(int(upos[0]))
         pk.store(agent)
@@ -491,7 +560,7 @@ def greedy_rollout(agent: Any, env: Any, obs: Any, max_steps: int, base: type) -
         return None
     pk = _Packed(agent)
     trace = np.zeros((max_steps, 3))
-    loop = np.zeros(5, dtype=np.int64)
+    loop = np.zeros(6, dtype=np.int64)
     ret = np.zeros(1)
     _run(pk, world, world.robot(), max_steps, False, np.array(obs, dtype=np.float64), loop, ret, np.zeros(1),
          np.zeros(1, dtype=np.int64), trace)

@@ -47,8 +47,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl import _validation as v
-from fuzzyrl.agents.callbacks import BaseCallback, make_callback
 from fuzzyrl.agents import fql_compiled
+from fuzzyrl.agents.callbacks import BaseCallback, make_callback
 from fuzzyrl.agents.exploration import Exploration, RandomStream, make_exploration
 from fuzzyrl.agents.fql_compiled import total, weighted_sum
 from fuzzyrl.agents.progress import run_in_chunks

@@ -20,13 +20,13 @@ saved separately by the checkpoint code).
 
 from __future__ import annotations
 
-import math
 from typing import Any, ClassVar
 
 import numpy as np
 
 from fuzzyrl import _validation as v
 from fuzzyrl.envs.robot import render as _render
+from fuzzyrl.envs.robot.kernels import distance
 from fuzzyrl.envs.robot.robot import Body, RobotParams, wrap_angle
 from fuzzyrl.envs.robot.worlds import Scenario, get_scenario
 from fuzzyrl.envs.window import WindowedEnv
@@ -125,7 +125,7 @@ class RobotEnv(WindowedEnv[Any, Any]):
             heading = rng.uniform(h0, h1)
             if self.body.clearance_at(x, y) < r:
                 continue
-            if self.target is not None and math.hypot(x - self.target[0], y - self.target[1]) < self.min_start_distance:
+            if self.target is not None and distance(x, y, self.target[0], self.target[1]) < self.min_start_distance:
                 continue
             self.body.pose[:] = (x, y, wrap_angle(heading))
             return

@@ -31,10 +31,14 @@ GOAL, WALL, OBSTACLE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
 
 # st: the episode state
-ST_EPOS, ST_EANG, ST_D0, ST_STEPS, ST_COLLISIONS, ST_COLLIDED, ST_REACHED, ST_PATH_LEN, ST_SIZE = 0, 1, 2, 5, 6, 7, 8, 9, 10
+ST_EPOS, ST_EANG, ST_D0 = 0, 1, 2  # the distances: ST_D0 .. ST_D0 + 2
+ST_STEPS, ST_COLLISIONS, ST_COLLIDED, ST_REACHED, ST_PATH_LEN, ST_SIZE = 5, 6, 7, 8, 9, 10
 # task: the constants of one env
 (TK_KIND, TK_RADIUS, TK_DT, TK_MAX_SPEED, TK_MAX_STEER, TK_MAX_RANGE, TK_RAYS, TK_TARGET_X, TK_TARGET_Y,
- TK_HAS_TARGET, TK_TARGET_RADIUS, TK_TERMINATE, TK_ANGLE_TOL, TK_END_ONLY, TK_D_MIN, TK_SAFETY, TK_SIZE) = range(17)
+ TK_HAS_TARGET, TK_TARGET_RADIUS, TK_TERMINATE, TK_ANGLE_TOL, TK_END_ONLY, TK_D_MIN, TK_SAFETY, TK_ONE_BOX,
+ TK_BOX, TK_START_R, TK_MIN_START, TK_SIZE) = (*range(18), 23, 24, 25)
+#: start attempts a compiled reset may need uniforms for (3 each) before it hands the reset to Python
+RESET_ATTEMPTS = 64
 #: observation length per task kind
 OBS_SIZE = (2, 3, 5)
 
@@ -166,18 +170,69 @@ def robot_step(task: np.ndarray, st: np.ndarray, pose: np.ndarray, path: np.ndar
         path[n, 0] = pose[0]
         path[n, 1] = pose[1]
         st[ST_PATH_LEN] = n + 1
-    if task[TK_HAS_TARGET] != 0.0:
-        e_pos, e_ang = errors(pose, task[TK_TARGET_X], task[TK_TARGET_Y])
-        st[ST_EPOS] = e_pos
-        st[ST_EANG] = e_ang
-    if kind != GOAL:
-        sense(pose, offsets, scratch[:n_off], scratch[n_off:2 * n_off], seg, circ, task[TK_MAX_RANGE],
-              task[TK_RADIUS], int(task[TK_RAYS]), st[ST_D0:ST_D0 + 3])
+    measure(task, st, pose, seg, circ, offsets, scratch)
     reached = task[TK_HAS_TARGET] != 0.0 and not collided and st[ST_EPOS] <= task[TK_TARGET_RADIUS]
     st[ST_REACHED] = 1.0 if reached else 0.0
     r = _reward(kind, task, st, e_pos0, e_ang0, d0)
     observe(kind, st, obs)
     return r, reached or (collided and task[TK_TERMINATE] != 0.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def distance(x: float, y: float, tx: float, ty: float) -> float:  # pragma: no cover - compiled
+    """``hypot(x − tx, y − ty)`` (the start-distance test of ``RobotEnv.reset``)."""
+    return math.hypot(x - tx, y - ty)
+
+
+@numba.njit(cache=True, nogil=True)
+def measure(task: np.ndarray, st: np.ndarray, pose: np.ndarray, seg: np.ndarray, circ: np.ndarray,
+            offsets: np.ndarray, scratch: np.ndarray) -> None:  # pragma: no cover - compiled
+    """``RobotEnv._measure``: the errors to the target and the sensors' readings into ``st``."""
+    if task[TK_HAS_TARGET] != 0.0:
+        e_pos, e_ang = errors(pose, task[TK_TARGET_X], task[TK_TARGET_Y])
+        st[ST_EPOS] = e_pos
+        st[ST_EANG] = e_ang
+    if int(task[TK_KIND]) != GOAL:
+        n_off = offsets.shape[0]
+        sense(pose, offsets, scratch[:n_off], scratch[n_off:2 * n_off], seg, circ, task[TK_MAX_RANGE],
+              task[TK_RADIUS], int(task[TK_RAYS]), st[ST_D0:ST_D0 + 3])
+
+
+@numba.njit(cache=True, nogil=True)
+def reset_one_box(task: np.ndarray, st: np.ndarray, pose: np.ndarray, path: np.ndarray, seg: np.ndarray,
+                  circ: np.ndarray, offsets: np.ndarray, scratch: np.ndarray, u: np.ndarray, pos: int,
+                  obs: np.ndarray) -> int:  # pragma: no cover - compiled
+    """``RobotEnv.reset()`` of a scenario with one start box, its draws read from ``u`` at
+    ``pos`` (``Generator.uniform(a, b)`` is ``a + (b − a)·random()``; ``integers(1)`` draws
+    nothing): returns the new position in ``u``, or −1 (nothing changed) when
+    :data:`RESET_ATTEMPTS` attempts found no start or ``u`` ran out."""
+    b = TK_BOX
+    r = task[TK_START_R]
+    for _ in range(RESET_ATTEMPTS):
+        if pos + 3 > u.shape[0]:
+            return -1
+        x = task[b] + (task[b + 2] - task[b]) * u[pos]
+        y = task[b + 1] + (task[b + 3] - task[b + 1]) * u[pos + 1]
+        h = task[b + 4] + (task[b + 5] - task[b + 4]) * u[pos + 2]
+        pos += 3
+        if _clearance(x, y, seg, circ) < r:
+            continue
+        if task[TK_HAS_TARGET] != 0.0 and distance(x, y, task[TK_TARGET_X], task[TK_TARGET_Y]) < task[TK_MIN_START]:
+            continue
+        pose[0] = x
+        pose[1] = y
+        pose[2] = wrap(h)
+        st[ST_STEPS] = 0.0
+        st[ST_COLLISIONS] = 0.0
+        st[ST_COLLIDED] = 0.0
+        st[ST_REACHED] = 0.0
+        path[0, 0] = x
+        path[0, 1] = y
+        st[ST_PATH_LEN] = 1.0
+        measure(task, st, pose, seg, circ, offsets, scratch)
+        observe(int(task[TK_KIND]), st, obs)
+        return pos
+    return -1
 
 
 def task_vector(env: Any, kind: int) -> np.ndarray:
@@ -194,6 +249,11 @@ def task_vector(env: Any, kind: int) -> np.ndarray:
     t[TK_END_ONLY] = float(getattr(env, "reward_mode", "every_step") == "end")
     t[TK_D_MIN] = getattr(env, "d_min", 0.0)
     t[TK_SAFETY] = getattr(env, "safety", 0.0)
+    w = env.world
+    if len(w.starts) == 1:
+        t[TK_ONE_BOX] = 1.0
+        t[TK_BOX:TK_BOX + 6] = w.starts[0]
+    t[TK_START_R], t[TK_MIN_START] = p.radius + env.start_margin, env.min_start_distance
     return t
 
 
