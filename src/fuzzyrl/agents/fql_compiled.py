@@ -48,7 +48,7 @@ BLOCK = 1 << 15
 # kernel statuses
 DONE, EPISODE_END, NEED_DRAWS = 0, 1, 2
 # blend vector: on, near, far
-BL_ON, BL_NEAR, BL_FAR, BL_SHARE, BL_SIZE = 0, 1, 2, 3, 4
+BL_ON, BL_NEAR, BL_FAR, BL_SHARE, BL_BLIND, BL_SIZE = 0, 1, 2, 3, 4, 5
 
 
 # ---------------------------------------------------------------------- the shared reductions
@@ -224,6 +224,8 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
             blend[BL_SHARE] = f
             steer, speed = f * goal + (1.0 - f) * steer, f * task[rk.TK_MAX_SPEED] + (1.0 - f) * speed
         r, term = rk.robot_step(task, st, pose, path, steer, speed, seg, circ, offsets, scratch, obs)
+        if blend[BL_ON] != 0.0 and st[rk.ST_COLLIDED] != 0.0 and blend[BL_SHARE] >= 1.0:
+            blend[BL_BLIND] += 1.0
         trunc = False
         if loop[3] >= 0:
             loop[2] += 1
@@ -426,6 +428,7 @@ def _run(pk: _Packed, world: RobotWorld, robot: Any, n: int, learning: bool, obs
     loop[3] = -1 if limit is None else limit._max_episode_steps
     if world.blend_wrapper is not None:
         blend[BL_SHARE] = world.blend_wrapper.last_share
+        blend[BL_BLIND] = world.blend_wrapper.full_control_collisions
     rs = resets if resets is not None else _NO_RESETS
     try:
         status = fql_run(n, learning, pk.I, pk.F, pk.lo, pk.hi, pk.inputs, pk.conc, pk.A, pk.Q, pk.ncand,
@@ -438,6 +441,7 @@ def _run(pk: _Packed, world: RobotWorld, robot: Any, n: int, learning: bool, obs
             limit._elapsed_steps = int(loop[2])  # type: ignore[assignment]
         if world.blend_wrapper is not None:
             world.blend_wrapper.last_share = float(blend[BL_SHARE])
+            world.blend_wrapper.full_control_collisions = int(blend[BL_BLIND])
     return int(status)
 
 
@@ -447,21 +451,22 @@ class _Resets:
     def __init__(self, robot: Any | None, on: bool, size: int = 4096) -> None:
         self.on = on
         self.block = UniformBlock(robot.np_random, 3 * rk.RESET_ATTEMPTS * 8) if on and robot is not None else None
-        self.u = np.zeros(1) if self.block is None else self.block.draw(self.block.buf.size)
+        self.u = np.zeros(1) if self.block is None else self.block.buf
         self.upos = np.zeros(1, dtype=np.int64)
         self.rets = np.zeros(size)
         self.lens = np.zeros(size, dtype=np.int64)
         self.max_eps = -1
 
+    def draw(self) -> None:
+        """Uniforms of the env's generator for the next kernel call (Python resets between calls)."""
+        if self.block is not None:
+            self.block.draw(self.u.size)
+            self.upos[0] = 0
+
     def settle(self) -> None:
         """Leave the env's generator after the uniforms the kernel used."""
         if self.block is not None:
             self.block.settle(int(self.upos[0]))
-
-    def refill(self) -> None:
-        if self.block is not None:
-            self.u[:] = self.block.draw(self.u.size)
-            self.upos[0] = 0
 
 
 _NO_RESETS = _Resets(None, False, 1)
@@ -505,6 +510,7 @@ def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int,
             loop[0], loop[1], ret[0] = agent.num_timesteps, agent._ep_len, agent._ep_return
             loop[5] = 0
             rs.max_eps = -1 if max_episodes < 0 else max_episodes - episodes
+            rs.draw()
             try:
                 status = _run(pk, world, robot, n_steps - done, True, obs, loop, ret, u, upos, none, rs)
             finally:
@@ -532,7 +538,6 @@ def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int,
                     if cb is not None:
                         cb.on_episode_end(agent._ep_return, agent._ep_len)
                 agent._reset_env()
-            rs.refill()
     finally:
         block.settle(int(upos[0]))
         pk.store(agent)
@@ -552,9 +557,10 @@ class GreedyController:
 
 
 def greedy_rollout(agent: Any, env: Any, obs: Any, max_steps: int, base: type) -> tuple[float, int, np.ndarray] | None:
-    """Run ``agent``'s greedy controller on ``env`` (just reset, at ``obs``) for at most
-    ``max_steps`` steps or until the episode ends: ``(return, steps, distances after each
-    step)``, or None when the compiled loop cannot run it (use the policy per step)."""
+    """Run ``agent``'s greedy controller (``predict(obs)[0]``) on ``env`` (just reset, at
+    ``obs``) for at most ``max_steps`` steps or until the episode ends: ``(return, steps,
+    distances after each step)``, the env left as the per-step loop leaves it; None when the
+    compiled loop cannot run it (``base``: the class whose arithmetic the kernel is)."""
     world = RobotWorld(env)
     if world.reason is not None or any(getattr(type(agent), n) is not getattr(base, n) for n in _AGENT_METHODS):
         return None

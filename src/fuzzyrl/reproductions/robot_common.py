@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from fuzzyrl.agents.fql_compiled import GreedyController, greedy_rollout
+from fuzzyrl.agents.fuzzy_q_learning import FuzzyQLearning
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.experiments.plots import figure_axes, moving_average
 from fuzzyrl.experiments.store import save_figure
@@ -39,9 +41,16 @@ class Rollout:
 def rollout(env: Any, policy: Callable[[Any], Any], pose: Sequence[float] | None = None, seed: int | None = None,
             max_steps: int = 300) -> Rollout:
     """Run ``policy(obs) -> action`` for one episode on ``env`` (unwrapped robot env or a
-    wrapper of one) from ``pose`` (or a seeded random start)."""
+    wrapper of one) from ``pose`` (or a seeded random start).  A
+    :class:`~fuzzyrl.agents.fql_compiled.GreedyController` runs in FQL's compiled loop
+    (the same episode)."""
     obs, info = env.reset(seed=seed, options=None if pose is None else {"pose": tuple(pose)})
     u: RobotEnv = env.unwrapped
+    if isinstance(policy, GreedyController):
+        run = greedy_rollout(policy.agent, env, obs, max_steps, FuzzyQLearning)
+        if run is not None:
+            ret, steps, seen = run
+            return Rollout(u.path, ret, steps, int(u.collisions), bool(u.reached), seen)
     ret, steps, reached = 0.0, 0, False
     seen = []
     for _ in range(max_steps):

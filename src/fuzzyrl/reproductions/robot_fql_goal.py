@@ -29,6 +29,7 @@ import gymnasium
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, FuzzyQLearning, QLearning
+from fuzzyrl.agents.fql_compiled import GreedyController
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking, RobotGoalSeekingDiscrete
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
@@ -58,7 +59,7 @@ def make_learner(kind: str, seed: int) -> Any:
 def greedy(agent: Any) -> Any:
     if isinstance(agent, QLearning):
         return lambda obs: int(np.argmax(agent.q_table[int(obs)]))
-    return lambda obs: agent.predict(obs)[0]
+    return GreedyController(agent)
 
 
 def greedy_key(agent: Any) -> np.ndarray:

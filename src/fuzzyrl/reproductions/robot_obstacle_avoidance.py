@@ -27,6 +27,7 @@ import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, FuzzyQLearning
 from fuzzyrl.agents.callbacks import BaseCallback
+from fuzzyrl.agents.fql_compiled import GreedyController
 from fuzzyrl.envs.robot import RobotParams
 from fuzzyrl.envs.robot.obstacle_avoidance import GoalSeekingBlend, RobotObstacleAvoidance
 from fuzzyrl.experiments.plots import plot_curves
@@ -43,22 +44,14 @@ FRONT_NEAR_SIDES_FREE = np.array([0.2, 2.0, 2.0, 5.0, 0.0])  # d_front, d_right,
 
 
 class _Episodes(BaseCallback):
-    """Collisions, target reached and path of each training episode, and the collisions that
-    happened while the goal-seeking controller had the whole say (``f = 1``)."""
+    """Collisions, target reached and path of each training episode (it watches episodes
+    only, so training runs in FQL's compiled loop)."""
 
     def __init__(self) -> None:
         super().__init__()
         self.collisions: list[int] = []
         self.reached: list[bool] = []
         self.paths: list[np.ndarray] = []
-        self.blind = 0
-        self.total = 0
-
-    def on_step(self, info: dict[str, Any]) -> bool:
-        if info["info"]["collision"]:
-            self.total += 1
-            self.blind += int(self.agent.env.last_share >= 1.0)
-        return True
 
     def on_episode_end(self, episode_return: float, episode_length: int) -> None:
         u = self.agent.env.unwrapped  # called before the env is reset
@@ -85,7 +78,7 @@ def learned_turn(agent: FuzzyQLearning, obs: np.ndarray) -> str:
 
 
 def _greedy(agent: FuzzyQLearning) -> Any:
-    return lambda obs: agent.predict(obs)[0]
+    return GreedyController(agent)
 
 
 def study(seeds: list[int], episodes: int, n_after: int, robot: RobotParams | None = None) -> dict[str, Any]:
@@ -97,7 +90,7 @@ def study(seeds: list[int], episodes: int, n_after: int, robot: RobotParams | No
         agent.learn(total_episodes=episodes, callback=cb)
         coll.append(cb.collisions[:episodes])
         reach.append(cb.reached[:episodes])
-        blind, total = blind + cb.blind, total + cb.total
+        blind, total = blind + agent.env.full_control_collisions, total + sum(cb.collisions)
         agents.append(agent)
         paths.append((cb.paths[0], cb.paths[episodes - 1]))
     coll_a, reach_a = np.asarray(coll, dtype=np.float64), np.asarray(reach, dtype=np.float64)

@@ -25,6 +25,7 @@ import gymnasium
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, FuzzyQLearning
+from fuzzyrl.agents.fql_compiled import GreedyController
 from fuzzyrl.envs.robot import RobotParams
 from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
 from fuzzyrl.experiments.plots import plot_curves
@@ -76,7 +77,7 @@ def train(seed: int, episodes: int) -> FuzzyQLearning:
 
 def evaluate(agent: FuzzyQLearning, n: int, robot: RobotParams | None = None) -> dict[str, list[Rollout]]:
     """``n`` greedy runs per shape from seeded random starts."""
-    return {shape: [rollout(RobotWallFollowing(shape, robot=robot), lambda o: agent.predict(o)[0], seed=1000 + k,
+    return {shape: [rollout(RobotWallFollowing(shape, robot=robot), GreedyController(agent), seed=1000 + k,
                             max_steps=TEST_STEPS) for k in range(n)] for shape in SHAPES}
 
 

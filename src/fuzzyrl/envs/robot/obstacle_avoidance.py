@@ -127,7 +127,8 @@ class GoalSeekingBlend(gym.ActionWrapper[Any, Any, Any]):
     """Fuse the learner's avoidance action with the goal-seeking fuzzy controller (see the
     module docstring).  ``goal_system`` defaults to the builtin ``robot_goal_seeking``
     rule base; ``near``/``far`` are the Far set's feet (Fig. 6, 0.4 and 1.0 m).
-    ``last_share`` is the goal controller's share ``f`` of the last action."""
+    ``last_share`` is the goal controller's share ``f`` of the last action;
+    ``full_control_collisions`` counts the collisions of steps it steered alone (``f = 1``)."""
 
     def __init__(self, env: gym.Env[Any, Any], goal_system: Any = None, near: float = 0.4, far: float = 1.0) -> None:
         super().__init__(env)
@@ -142,6 +143,13 @@ class GoalSeekingBlend(gym.ActionWrapper[Any, Any, Any]):
         if not self.far > self.near:
             raise ConfigError(f"GoalSeekingBlend: far={far!r} must exceed near={near!r}")
         self.last_share = 1.0
+        self.full_control_collisions = 0
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        obs, r, term, trunc, info = self.env.step(self.action(action))
+        if info.get("collision") and self.last_share >= 1.0:
+            self.full_control_collisions += 1
+        return obs, r, term, trunc, info
 
     def share(self, distances: np.ndarray, goal: float, max_steer: float) -> float:
         """The goal controller's share ``f`` for readings ``[d_front, d_right, d_left]``."""
