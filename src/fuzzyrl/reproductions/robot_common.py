@@ -49,10 +49,9 @@ def rollout(env: Any, policy: Callable[[Any], Any], pose: Sequence[float] | None
     if isinstance(policy, GreedyController):
         run = greedy_rollout(policy.agent, env, obs, max_steps, FuzzyQLearning)
         if run is not None:
-            ret, steps, seen = run
-            return Rollout(u.path, ret, steps, int(u.collisions), bool(u.reached), seen)
+            return Rollout(u.path, run[0], run[1], int(u.collisions), bool(u.reached), run[2])
     ret, steps, reached = 0.0, 0, False
-    seen = []
+    seen: list[np.ndarray] = []
     for _ in range(max_steps):
         obs, r, term, trunc, info = env.step(policy(obs))
         ret += float(r)
