@@ -20,9 +20,9 @@ def test_batch_equals_per_step_runs(a: float, b: float) -> None:
     for k, s in enumerate(seeds):
         agent = (LinearRewardInaction(BernoulliBandit(ARMS), a=a, seed=s) if b == 0.0
                  else LinearRewardPenalty(BernoulliBandit(ARMS), a=a, b=b, seed=s))
-        acts: list[int] = []
-        rews: list[float] = []
-        agent.learn(400, callback=lambda info: acts.append(int(info["action"])) or rews.append(float(info["reward"])))
+        seen: list[tuple[int, float]] = []
+        agent.learn(400, callback=lambda info, seen=seen: seen.append((int(info["action"]), float(info["reward"]))))
+        acts, rews = [x[0] for x in seen], [x[1] for x in seen]
         assert np.array_equal(runs.p[k], agent.p)
         assert runs.actions[k].tolist() == acts and runs.rewards[k].tolist() == rews
     assert not np.array_equal(runs.actions[0], runs.actions[1])

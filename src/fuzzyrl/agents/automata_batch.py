@@ -84,7 +84,7 @@ def automata_batch(probs: Sequence[float], seeds: Sequence[int], steps: int, a: 
     for k, ag in enumerate(agents):
         ag.env.reset(seed=ag.seeds.env_seed)  # learn()'s first reset (it draws the start)
         ag.env.np_random.random(out=env_u[k])
-        ag.rng.random(out=agent_u[k])  # type: ignore[attr-defined]
+        ag.rng.random(out=agent_u[k])  # type: ignore[call-arg]
     actions = np.empty((len(seeds), steps), dtype=np.int64)
     rewards = np.empty((len(seeds), steps))
     _runs(p, np.asarray(agents[0].env.probs, dtype=np.float64), float(agents[0].a), float(agents[0].b), agent_u, env_u,
