@@ -82,7 +82,8 @@ def tables(quick: bool = False) -> list[Table]:
               ("what", f"ratio, {runs} run(s)"))
     a.add(f"automata_batch, {len(seeds)} seeds x {steps} pulls / per-step learn() (pulls per second)",
           ratio_range(batch_r))
-    a.notes.append("The batch's runs equal the per-step runs seed by seed (checked; tests/agents/test_automata_batch.py).")
+    a.notes.append("The batch's runs equal the per-step runs seed by seed (checked; "
+                   "tests/agents/test_automata_batch.py).")
     return [t, a]
 
 
