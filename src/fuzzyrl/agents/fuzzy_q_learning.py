@@ -51,8 +51,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl import validation as v
+from fuzzyrl.agents import fql_compiled
+from fuzzyrl.agents.callbacks import BaseCallback
 from fuzzyrl.agents.exploration import Exploration, make_exploration
-from fuzzyrl.agents.interaction import InteractiveAgent
+from fuzzyrl.agents.fql_compiled import total, weighted_sum
+from fuzzyrl.agents.interaction import InteractiveAgent, bar_kind
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
@@ -194,6 +197,7 @@ class FuzzyQLearning(InteractiveAgent, Persistent):
         self.q = [self._initial_q(a.shape) for a in self.a]
         self._obs: np.ndarray | None = None  # the current observation during learn()
         self._raw_now = np.zeros(self.m)  # its raw firing strengths
+        self._fast: Any = None  # the compiled chunk of the learn() call in progress (fql_compiled)
         if env is not None:
             reason = self._env_mismatch(env)
             if reason is not None:
@@ -279,8 +283,8 @@ class FuzzyQLearning(InteractiveAgent, Persistent):
         out = []
         for o in range(len(self.a)):
             w = raw * self.concludes[o]
-            total = w.sum()
-            out.append(w / total if total > 0.0 else w)
+            tot = total(w)
+            out.append(w / tot if tot > 0.0 else w)
         return out
 
     def _choose(self, w: np.ndarray, o: int, greedy: bool) -> np.ndarray:
@@ -308,16 +312,16 @@ class FuzzyQLearning(InteractiveAgent, Persistent):
         if not w.any():
             default = self.system.outputs[o].default
             return 0.0 if default is None else float(default)
-        return float(w @ self.a[o][np.arange(self.m), c])
+        return weighted_sum(w, self.a[o][np.arange(self.m), c])
 
     def quality(self, w: np.ndarray, c: np.ndarray, o: int = 0) -> float:
         """Eq. 11: ``Σ_i w_i q[i, c_i]`` for output ``o``."""
-        return float(w @ self.q[o][np.arange(self.m), c])
+        return weighted_sum(w, self.q[o][np.arange(self.m), c])
 
     def value(self, obs: Any) -> list[float]:
         """``V(s) = Σ_i w_i(s) max_j q[i, j]`` per output."""
         ws = self._weights(self.strengths(obs))
-        return [float(w @ self.q[o].max(axis=1)) for o, w in enumerate(ws)]
+        return [weighted_sum(w, self.q[o].max(axis=1)) for o, w in enumerate(ws)]
 
     def update(self, choices: list[np.ndarray], weights: list[np.ndarray], reward: float, next_obs: Any,
                terminated: bool, truncated: bool = False) -> list[float]:
@@ -334,7 +338,7 @@ class FuzzyQLearning(InteractiveAgent, Persistent):
         if raw_next is None:
             v_next = [0.0] * len(self.a)
         else:
-            v_next = [float(w @ self.q[o].max(axis=1)) for o, w in enumerate(self._weights(raw_next))]
+            v_next = [weighted_sum(w, self.q[o].max(axis=1)) for o, w in enumerate(self._weights(raw_next))]
         alpha = self.alpha.value(self.num_timesteps)
         tds = []
         rows = np.arange(self.m)
@@ -354,6 +358,35 @@ class FuzzyQLearning(InteractiveAgent, Persistent):
         return self.act(obs, deterministic)[0], None
 
     # ------------------------------------------------------------------ learning
+    def learn(
+        self,
+        total_timesteps: int | None = None,
+        callback: Any = None,
+        progress_bar: bool = False,
+        fast_path: bool | None = None,
+        *,
+        total_episodes: int | None = None,
+    ) -> FuzzyQLearning:
+        """Interact with ``self.env`` for ``total_timesteps`` steps (and/or until
+        ``total_episodes`` episodes end), updating after each; a second call continues (the
+        shared loop of :class:`~fuzzyrl.agents.interaction.InteractiveAgent`).
+
+        ``fast_path=None`` runs the compiled loop of :mod:`fuzzyrl.agents.fql_compiled` when it
+        applies (a robot world; no callback, or one that only watches episodes), the same
+        numbers as the per-step path; ``True`` insists (a ConfigError says why it cannot);
+        ``False`` runs per step."""
+        n, max_eps, cb = self._start_learning(total_timesteps, total_episodes, callback)
+        self._fast = fql_compiled.fast_chunk(self, cb, fast_path, FuzzyQLearning)
+        self._run_chunks(n, max_eps, cb, bar_kind(progress_bar, total_timesteps))
+        return self
+
+    def _learn_chunk(self, n_steps: int, max_episodes: int, cb: BaseCallback | None) -> bool:
+        if self._fast is None:
+            return super()._learn_chunk(n_steps, max_episodes, cb)
+        go_on = bool(self._fast(n_steps, max_episodes))
+        self._enter(self._obs)  # the kernel moved the observation on: its strengths
+        return go_on
+
     def _enter(self, obs: Any) -> None:
         self._obs = np.asarray(obs, dtype=np.float64)
         self._raw_now = self.strengths(self._obs)

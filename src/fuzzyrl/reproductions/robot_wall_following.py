@@ -25,6 +25,7 @@ import gymnasium
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, FuzzyQLearning
+from fuzzyrl.agents.fql_compiled import GreedyController
 from fuzzyrl.envs.robot import RobotParams
 from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
 from fuzzyrl.experiments.plots import plot_curves
@@ -56,6 +57,11 @@ class ShapeCycle(gymnasium.Env[Any, Any]):
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         return self.envs[self.current].step(action)
 
+    @property
+    def robot_env(self) -> RobotWallFollowing:
+        """The shape stepped now (``step`` forwards to it unchanged: FQL's compiled loop steps it)."""
+        return self.envs[self.current]
+
 
 def controller(seed: int, q_init: float | str = 0.0, env: Any = None) -> FuzzyQLearning:
     """Table III with three steering interpretations per rule; with ``q_init=0`` its greedy
@@ -71,7 +77,7 @@ def train(seed: int, episodes: int) -> FuzzyQLearning:
 
 def evaluate(agent: FuzzyQLearning, n: int, robot: RobotParams | None = None) -> dict[str, list[Rollout]]:
     """``n`` greedy runs per shape from seeded random starts."""
-    return {shape: [rollout(RobotWallFollowing(shape, robot=robot), lambda o: agent.predict(o)[0], seed=1000 + k,
+    return {shape: [rollout(RobotWallFollowing(shape, robot=robot), GreedyController(agent), seed=1000 + k,
                             max_steps=TEST_STEPS) for k in range(n)] for shape in SHAPES}
 
 
