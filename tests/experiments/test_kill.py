@@ -92,6 +92,7 @@ exploration = 0.2
 [budget]
 steps = {steps}
 checkpoint_every = {every}
+fast_path = false
 
 [eval]
 every = {eval_every}
@@ -102,8 +103,9 @@ max_steps = 100
 
 def _config(learner: str, workers: int) -> tuple[str, int, int]:
     """``(config text, steps, checkpoint interval)``: Q-learning per step on CliffWorld, or
-    fuzzy Q-learning on the wall-following world with the shipped rule base (fewer steps: a
-    step costs ~50× more)."""
+    fuzzy Q-learning per step on the wall-following world with the shipped rule base (fewer
+    steps: a step costs ~50× more; per step, so the run lasts long enough for the kills to
+    land — the compiled path gives the same numbers, tests/agents/test_fql_compiled.py)."""
     if learner == "fuzzy_q_learning":
         return FQL.format(steps=4000, every=250, eval_every=1000), 4000, 250
     seeds = "[0]" if workers == 1 else "[0, 1]"
