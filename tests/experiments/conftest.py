@@ -1,4 +1,5 @@
-"""Shared helpers: small experiment files on CliffWorld and a CLI runner."""
+"""Shared helpers: small experiment files on CliffWorld and a CLI runner; ``cluster`` tests
+(a real two-node Ray cluster) run only when asked for: ``pytest -m cluster``."""
 
 from __future__ import annotations
 
@@ -128,3 +129,12 @@ def read_only_dir(tmp_path: Path):
         pytest.skip("cannot make a read-only folder here (root without chattr)")
     yield folder
     subprocess.run(["chattr", "-i", str(folder)], check=True)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if "cluster" in (config.getoption("-m") or ""):
+        return
+    skip = pytest.mark.skip(reason="starts a two-node Ray cluster: opt in with -m cluster")
+    for item in items:
+        if "cluster" in item.keywords:
+            item.add_marker(skip)
