@@ -1,5 +1,4 @@
-"""Shared helpers: small experiment files on CliffWorld and a CLI runner; ``cluster`` tests
-(a real two-node Ray cluster) run only when asked for: ``pytest -m cluster``."""
+"""Shared helpers: small experiment files on CliffWorld and a CLI runner."""
 
 from __future__ import annotations
 
@@ -130,11 +129,3 @@ def read_only_dir(tmp_path: Path):
     yield folder
     subprocess.run(["chattr", "-i", str(folder)], check=True)
 
-
-def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    if "cluster" in (config.getoption("-m") or ""):
-        return
-    skip = pytest.mark.skip(reason="starts a two-node Ray cluster: opt in with -m cluster")
-    for item in items:
-        if "cluster" in item.keywords:
-            item.add_marker(skip)

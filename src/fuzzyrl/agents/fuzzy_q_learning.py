@@ -55,7 +55,7 @@ from fuzzyrl.agents import fql_compiled
 from fuzzyrl.agents.callbacks import BaseCallback
 from fuzzyrl.agents.exploration import Exploration, make_exploration
 from fuzzyrl.agents.fql_compiled import total, weighted_sum
-from fuzzyrl.agents.interaction import InteractiveAgent, bar_kind
+from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
@@ -125,7 +125,7 @@ class FuzzyInputs:
 
 
 @register_agent
-class FuzzyQLearning(InteractiveAgent, Persistent):
+class FuzzyQLearning(CompiledLoopAgent, Persistent):
     """Fuzzy Q-learning: a zero-order Takagi–Sugeno controller whose rule conclusions are
     chosen by Q-learning (Cherroun & Boumehraz 2012 Table II); see the module docstring.
 
@@ -358,27 +358,10 @@ class FuzzyQLearning(InteractiveAgent, Persistent):
         return self.act(obs, deterministic)[0], None
 
     # ------------------------------------------------------------------ learning
-    def learn(
-        self,
-        total_timesteps: int | None = None,
-        callback: Any = None,
-        progress_bar: bool = False,
-        fast_path: bool | None = None,
-        *,
-        total_episodes: int | None = None,
-    ) -> FuzzyQLearning:
-        """Interact with ``self.env`` for ``total_timesteps`` steps (and/or until
-        ``total_episodes`` episodes end), updating after each; a second call continues (the
-        shared loop of :class:`~fuzzyrl.agents.interaction.InteractiveAgent`).
-
-        ``fast_path=None`` runs the compiled loop of :mod:`fuzzyrl.agents.fql_compiled` when it
-        applies (a robot world; no callback, or one that only watches episodes), the same
-        numbers as the per-step path; ``True`` insists (a ConfigError says why it cannot);
-        ``False`` runs per step."""
-        n, max_eps, cb = self._start_learning(total_timesteps, total_episodes, callback)
+    def _pick_path(self, cb: BaseCallback | None, fast_path: bool | None) -> None:
+        """The compiled loop of :mod:`fuzzyrl.agents.fql_compiled` applies on a robot world,
+        without a callback or with one that only watches episodes."""
         self._fast = fql_compiled.fast_chunk(self, cb, fast_path, FuzzyQLearning)
-        self._run_chunks(n, max_eps, cb, bar_kind(progress_bar, total_timesteps))
-        return self
 
     def _learn_chunk(self, n_steps: int, max_episodes: int, cb: BaseCallback | None) -> bool:
         if self._fast is None:

@@ -14,13 +14,15 @@ the space and what the learner :attr:`~InteractiveAgent.accepts`.  A learner sup
 * :meth:`_needs_reset` / :meth:`_leave` — whether there is no current observation / forget it;
 * :meth:`_space_refusal` — why a pair of spaces cannot be handled (``None``: they can).
 
-The tabular learners keep their own (compiled and per-step) loops inside
-:meth:`_learn_chunk` but share the rest.
+A learner with a compiled loop beside the per-step one (the tabular learners, fuzzy
+Q-learning) derives from :class:`CompiledLoopAgent`: its ``learn`` takes ``fast_path``, and
+:meth:`CompiledLoopAgent._pick_path` chooses the loop that :meth:`_learn_chunk` then runs; the
+rest is shared.
 """
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Self
 
 from fuzzyrl import validation as v
 from fuzzyrl.agents.callbacks import BaseCallback, make_callback
@@ -207,3 +209,29 @@ class InteractiveAgent:
     def _leave(self) -> None:
         """Forget the current observation (the next ``learn()`` resets the env)."""
         self._obs = None
+
+
+class CompiledLoopAgent(InteractiveAgent):
+    """A learner with a compiled loop as well as the per-step one (the same numbers on both);
+    see the module docstring."""
+
+    def learn(
+        self,
+        total_timesteps: int | None = None,
+        callback: Any = None,
+        progress_bar: bool = False,
+        fast_path: bool | None = None,
+        *,
+        total_episodes: int | None = None,
+    ) -> Self:
+        """:meth:`InteractiveAgent.learn`, on the compiled loop or per step: ``fast_path=None``
+        picks the compiled loop when it applies (the learner's docstring says when), ``True``
+        insists (a ConfigError says why it cannot), ``False`` runs per step."""
+        n, max_eps, cb = self._start_learning(total_timesteps, total_episodes, callback)
+        self._pick_path(cb, fast_path)
+        self._run_chunks(n, max_eps, cb, bar_kind(progress_bar, total_timesteps))
+        return self
+
+    def _pick_path(self, cb: BaseCallback | None, fast_path: bool | None) -> None:
+        """Choose the loop of this ``learn()`` call (remembered for :meth:`_learn_chunk`)."""
+        raise NotImplementedError

@@ -61,7 +61,7 @@ from fuzzyrl.agents.exploration import Exploration, make_exploration
 from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent
-from fuzzyrl.agents.tabular import TabularAgent, finite_space_refusal
+from fuzzyrl.agents.tabular import FiniteSpaces, TabularAgent
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded
 
@@ -173,7 +173,7 @@ class Block:
 
 
 @register_agent
-class MultipleModels(InteractiveAgent, Persistent):
+class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
     """Multiple non-parametric models of a switching plant (RL survey §4.4); see the module.
 
     Args:
@@ -256,26 +256,7 @@ class MultipleModels(InteractiveAgent, Persistent):
         self.max_reward = -np.inf
         self._state: int | None = None
 
-    @classmethod
-    def _space_refusal(cls, observation_space: Any, action_space: Any) -> str | None:
-        return finite_space_refusal(observation_space, action_space)
-
-    def _env_mismatch(self, env: Any) -> str | None:
-        obs, act = TabularAgent._spaces(env, None, None, type(self).__name__)
-        if (obs, act) != (self._obs_indexer, self._act_indexer):
-            return (f"the env's spaces {env.observation_space} / {env.action_space} are not the "
-                    f"{self.n_states} states × {self.n_actions} actions this learner was built for")
-        return None
-
     # ------------------------------------------------------------------ database
-    @property
-    def n_states(self) -> int:
-        return self._obs_indexer.size
-
-    @property
-    def n_actions(self) -> int:
-        return self._act_indexer.size
-
     @property
     def searching(self) -> bool:
         """True while the learner collects fresh transitions to choose a model."""

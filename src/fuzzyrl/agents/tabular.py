@@ -29,7 +29,7 @@ from fuzzyrl.agents import fast
 from fuzzyrl.agents.callbacks import BaseCallback
 from fuzzyrl.agents.exploration import Exploration, make_exploration
 from fuzzyrl.agents.inputs import DiscreteIndexer, discrete_indexer
-from fuzzyrl.agents.interaction import InteractiveAgent, bar_kind
+from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.step_size import StepSize, VisitCountStepSize, make_step_size
 from fuzzyrl.agents.streams import UniformBlock
@@ -42,7 +42,34 @@ def _defined_in(cls: type, name: str) -> type:
     return next(c for c in cls.__mro__ if name in c.__dict__)
 
 
-class TabularAgent(InteractiveAgent, Persistent):
+class FiniteSpaces:
+    """The spaces of a learner over finite observations and Discrete actions (held as
+    ``_obs_indexer`` / ``_act_indexer``): what it refuses, and an env that does not match."""
+
+    _obs_indexer: DiscreteIndexer
+    _act_indexer: DiscreteIndexer
+
+    @classmethod
+    def _space_refusal(cls, observation_space: Any, action_space: Any) -> str | None:
+        return finite_space_refusal(observation_space, action_space)
+
+    def _env_mismatch(self, env: Any) -> str | None:
+        obs, act = TabularAgent._spaces(env, None, None, type(self).__name__)
+        if (obs, act) != (self._obs_indexer, self._act_indexer):
+            return (f"the env's spaces {env.observation_space} / {env.action_space} are not the "
+                    f"{self.n_states} states × {self.n_actions} actions this learner was built for")
+        return None
+
+    @property
+    def n_states(self) -> int:
+        return self._obs_indexer.size
+
+    @property
+    def n_actions(self) -> int:
+        return self._act_indexer.size
+
+
+class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
     """Base class of the tabular TD learners; see the module docstring.
 
     Args:
@@ -111,24 +138,6 @@ class TabularAgent(InteractiveAgent, Persistent):
             )
         return obs, discrete_indexer(env.action_space, "action", where)
 
-    @classmethod
-    def _space_refusal(cls, observation_space: Any, action_space: Any) -> str | None:
-        return finite_space_refusal(observation_space, action_space)
-
-    def _env_mismatch(self, env: Any) -> str | None:
-        obs, act = self._spaces(env, None, None, type(self).__name__)
-        if (obs, act) != (self._obs_indexer, self._act_indexer):
-            return (f"the env's spaces {env.observation_space} / {env.action_space} are not the "
-                    f"{self.n_states} states × {self.n_actions} actions this learner was built for")
-        return None
-
-    @property
-    def n_states(self) -> int:
-        return self._obs_indexer.size
-
-    @property
-    def n_actions(self) -> int:
-        return self._act_indexer.size
 
     def obs_index(self, obs: Any) -> int:
         """The learner's state index of an observation (the input function I)."""
@@ -231,34 +240,15 @@ class TabularAgent(InteractiveAgent, Persistent):
         return td
 
     # ------------------------------------------------------------------ learning
-    def learn(
-        self,
-        total_timesteps: int | None = None,
-        callback: Any = None,
-        progress_bar: bool = False,
-        fast_path: bool | None = None,
-        *,
-        total_episodes: int | None = None,
-    ) -> TabularAgent:
-        """Interact with ``self.env`` for ``total_timesteps`` steps, updating after each.
-
-        ``total_episodes`` stops earlier, when that many episodes have ended in this call
-        (give either budget or both; at least one).
-
-        ``fast_path=None`` picks the compiled loop when it applies (a built-in tabular world,
-        no callback, a NumPy generator); ``True`` insists (a ConfigError says why it cannot);
-        ``False`` forces the per-step path.  Calling ``learn`` again continues where the last
-        call stopped (the episode in progress included).
-        """
-        n, max_eps, cb = self._start_learning(total_timesteps, total_episodes, callback)
+    def _pick_path(self, cb: BaseCallback | None, fast_path: bool | None) -> None:
+        """The compiled loop applies on a built-in tabular world, without a callback, with a
+        NumPy generator and a compiled exploration (:meth:`_fast_refusal` says why not)."""
         world = self._compiled_world()
         reason = self._fast_refusal(world, cb)
         use_fast = reason is None if fast_path is None else bool(fast_path)
         if use_fast and reason is not None:
             raise ConfigError(f"{type(self).__name__}.learn: fast_path=True is not possible: {reason}")
         self._world = world if use_fast else None
-        self._run_chunks(n, max_eps, cb, bar_kind(progress_bar, total_timesteps))
-        return self
 
     def _learn_chunk(self, n_steps: int, max_episodes: int, cb: BaseCallback | None) -> bool:
         if self._world is not None:

@@ -1,0 +1,20 @@
+"""Opt-in tests: ``slow`` (long runs) and ``cluster`` (a real two-node Ray cluster) run only
+when asked for, ``pytest -m slow`` / ``pytest -m cluster``."""
+
+from __future__ import annotations
+
+import pytest
+
+OPT_IN = {
+    "slow": "long run: opt in with -m slow",
+    "cluster": "starts a two-node Ray cluster: opt in with -m cluster",
+}
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    asked = config.getoption("-m") or ""
+    skips = {m: pytest.mark.skip(reason=why) for m, why in OPT_IN.items() if m not in asked}
+    for item in items:
+        for marker, skip in skips.items():
+            if marker in item.keywords:
+                item.add_marker(skip)
