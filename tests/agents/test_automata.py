@@ -1,4 +1,4 @@
-"""Learning automata (seed 002 §4.1): L_RP, L_RI, Interval Estimation."""
+"""Learning automata (RL survey §4.1): L_RP, L_RI, Interval Estimation."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Every noiseless kick plan of up to 3 kicks: the batched enumeration replays on the env step
-by step, and the default fuzzy reward's optimum is the task (seed 000; issue 7)."""
+by step, and the default fuzzy reward's optimum is the task (Zhai et al. 2009; issue 7)."""
 
 from __future__ import annotations
 

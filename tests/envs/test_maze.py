@@ -1,4 +1,4 @@
-"""MazeWorld (seed 002 Fig. 1): reward schemes, relocation, maps and their validation."""
+"""MazeWorld (RL survey Fig. 1): reward schemes, relocation, maps and their validation."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Poole's GridWorld (SPEC §4, seed 003 §3.3.1): rewards, walls, teleport, noise."""
+"""Poole's GridWorld (SPEC §4, Costello 2007 §3.3.1): rewards, walls, teleport, noise."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Robot worlds (seed 001): ray casting and clearance vs hand computation and an independent
+"""Robot worlds (Cherroun & Boumehraz 2012): ray casting and clearance vs hand computation and an independent
 reference, rewards eqs. 7/12/13 case by case, kinematics, sectors, checkpoints, pictures."""
 
 from __future__ import annotations

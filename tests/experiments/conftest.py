@@ -128,3 +128,4 @@ def read_only_dir(tmp_path: Path):
         pytest.skip("cannot make a read-only folder here (root without chattr)")
     yield folder
     subprocess.run(["chattr", "-i", str(folder)], check=True)
+

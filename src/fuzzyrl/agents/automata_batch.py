@@ -20,9 +20,9 @@ from typing import Any
 import numba
 import numpy as np
 
-from fuzzyrl._validation import check_int
 from fuzzyrl.agents.automata import SUCCESS_THRESHOLD, LinearRewardPenalty
 from fuzzyrl.envs.bandits import BernoulliBandit
+from fuzzyrl.validation import check_int
 
 __all__ = ["AutomataRuns", "automata_batch"]
 

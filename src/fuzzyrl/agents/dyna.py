@@ -1,7 +1,7 @@
-"""Dyna-Q and Dyna-Q+ (Sutton 1990; seed 002 §4.3; Sutton & Barto 1998 §9.2–9.3, 2018 §8.2–8.3).
+"""Dyna-Q and Dyna-Q+ (Sutton 1990; RL survey §4.3; Sutton & Barto 1998 §9.2–9.3, 2018 §8.2–8.3).
 
 Q-learning plus a learned model of the world used for planning between real steps.  The
-survey (seed 002 §4.3): "the model is a look-up table indexed by the state-action pairs.  It
+survey (§4.3): "the model is a look-up table indexed by the state-action pairs.  It
 provides the next state and reinforcement values ... This table is filled incrementally every
 time a new transition is executed ... State-action pairs ... previously experienced and
 stored in the model are randomly selected and passed as input to the learning algorithm".
@@ -38,25 +38,26 @@ every update of the pair, real or planned) and use the step counter of the real 
 follow for scheduled step sizes.
 
 ``learn()`` takes the compiled loop of :mod:`fuzzyrl.agents.dyna_fast` on the built-in
-tabular worlds, the changing mazes included, with the same numbers as the per-step path.
+tabular worlds, and on worlds whose tables change with their step clock (the changing mazes:
+any world with the :class:`~fuzzyrl.envs.tabular.ChangingLayouts` attributes), with the
+same numbers as the per-step path.
 Save files hold the model, ``last_tried`` and the planning list.
 """
 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
-from fuzzyrl import _validation as v
+from fuzzyrl import validation as v
 from fuzzyrl.agents import dyna_fast, fast
 from fuzzyrl.agents.q_learning import QLearning
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.step_size import VisitCountStepSize
-from fuzzyrl.envs.grid.changing_maze import ChangingMaze
-from fuzzyrl.errors import ConfigError, SaveFileError
+from fuzzyrl.envs.tabular import ChangingLayouts
+from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded
 
 _MODEL_ARRAYS = {
@@ -172,11 +173,11 @@ class DynaQ(QLearning):
 
     # ------------------------------------------------------------------ compiled path
     def _compiled_world(self) -> Any:
-        return fast.compiled_world(self.env, own_dynamics=(ChangingMaze,))
+        return fast.compiled_world(self.env, own_dynamics=(ChangingLayouts,))
 
     def _learn_fast(self, n_steps: int, max_episodes: int, world: Any, limit: Any) -> None:
         w = dyna_fast.world_arrays(world)
-        changing = isinstance(world, ChangingMaze)
+        changing = isinstance(world, ChangingLayouts)
         clock = np.array([world.layout, world.total_steps] if changing else [0, 0], dtype=np.int64)
         loop, ep_ret, out_r, out_l, max_steps = self._fast_buffers(n_steps, max_episodes, limit)
         alpha_kind = 1 if isinstance(self.alpha, VisitCountStepSize) else 0
@@ -192,7 +193,7 @@ class DynaQ(QLearning):
         )  # fmt: skip
         if changing:
             if int(clock[dyna_fast.CL_LAYOUT]) != world.layout:
-                world._set_layout(int(clock[dyna_fast.CL_LAYOUT]))
+                world.set_layout(int(clock[dyna_fast.CL_LAYOUT]))
             world.total_steps = int(clock[dyna_fast.CL_TOTAL])
         self._fast_done(n_done, loop, ep_ret, out_r, out_l, world, limit)
 
@@ -205,22 +206,16 @@ class DynaQ(QLearning):
             "plan_untried": self.plan_untried,
         }
 
-    def extra_arrays(self) -> dict[str, np.ndarray]:
-        """The model, ``last_tried``, the planning list and the counters, for the save file."""
-        return {name: getattr(self, name) for name in _MODEL_ARRAYS}
+    def _state_arrays(self) -> dict[str, np.ndarray]:
+        """The Q-table and visits, and the model, ``last_tried``, the planning list and the counters."""
+        return {**super()._state_arrays(), **{name: getattr(self, name) for name in _MODEL_ARRAYS}}
 
-    def restore_arrays(self, arrays: dict[str, np.ndarray], path: Path) -> None:
-        """Put back what :meth:`extra_arrays` saved (shapes, dtypes and every index checked)."""
+    def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
+        """Put back the model too (shapes, dtypes and every index checked)."""
         for name, dtype in _MODEL_ARRAYS.items():
-            if name not in arrays:
-                raise SaveFileError(f"{path}: array {name!r} (the Dyna model) is missing")
-            mine, saved = getattr(self, name), arrays[name]
-            if saved.shape != mine.shape or saved.dtype != dtype:
-                raise SaveFileError(
-                    f"{path}: {name} has shape {saved.shape} dtype {saved.dtype}, "
-                    f"expected {mine.shape} {np.dtype(dtype)}"
-                )
-        _check_model(Loaded(path), arrays, self.n_states, self.n_actions)
+            chk.array(arrays, name, getattr(self, name).shape, dtype)
+        _check_model(chk, arrays, self.n_states, self.n_actions)
+        super()._restore_state(chk, state, arrays, env)
         for name in _MODEL_ARRAYS:
             getattr(self, name)[...] = arrays[name]
 

@@ -7,7 +7,7 @@ fixed order, on every path (per-step Python, compiled, batched):
 * **greedy** with ties: the tied maxima are counted; only when there are two or more is one
   ``u`` drawn and the ``floor(u · n_ties)``-th tied action (in index order) taken, so ties are
   broken uniformly at random (``tie_break="uniform"``, the default);
-* **greedy, the thesis's rule** (``tie_break="random_start"``, seed 003 §3.3.2: "which
+* **greedy, the thesis's rule** (``tie_break="random_start"``, Costello 2007 §3.3.2: "which
   element to start from when performing the sort that maximizes over Q-values"): one ``u``
   is drawn at *every* greedy choice, the search starts at action ``floor(u · n_actions)``,
   runs through the actions cyclically and keeps the first strict maximum.  Tied maxima are
@@ -32,40 +32,11 @@ import numpy as np
 
 from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.policies import RandomStream, greedy_action
 
 GREEDY, EPSILON_GREEDY, BOLTZMANN = 0, 1, 2
 #: how the greedy rule breaks ties (see the module docstring)
 TIE_BREAKS: tuple[str, ...] = ("uniform", "random_start")
-
-
-class RandomStream(Protocol):
-    """Anything with ``random() -> float`` in ``[0, 1)``."""
-
-    def random(self) -> float: ...
-
-
-def greedy_action(q_row: Any, rng: RandomStream) -> int:
-    """Index of the largest value, ties broken uniformly at random (see module docstring)."""
-    best = q_row[0]
-    n_ties = 1
-    n = len(q_row)
-    for a in range(1, n):
-        v = q_row[a]
-        if v > best:
-            best, n_ties = v, 1
-        elif v == best:
-            n_ties += 1
-    if n_ties == 1:
-        for a in range(n):
-            if q_row[a] == best:
-                return a
-    pick = min(int(rng.random() * n_ties), n_ties - 1)
-    for a in range(n):
-        if q_row[a] == best:
-            if pick == 0:
-                return a
-            pick -= 1
-    raise AssertionError("unreachable")  # pragma: no cover
 
 
 def greedy_action_random_start(q_row: Any, rng: RandomStream) -> int:
@@ -161,7 +132,7 @@ class Greedy:
 class EpsilonGreedy:
     """Explore with probability ε (a float or schedule in [0, 1]), else greedy.
 
-    Costello's "90% exploitation" (seed 003) is ``EpsilonGreedy(0.1)``; his learner's max
+    Costello's "90% exploitation" (Costello 2007) is ``EpsilonGreedy(0.1)``; his learner's max
     search from a random element is ``EpsilonGreedy(0.1, tie_break="random_start")``.
     """
 

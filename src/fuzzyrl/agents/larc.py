@@ -1,4 +1,4 @@
-"""LARC, Sutton's Linear-Associator Reinforcement-Comparison learner (seed 002 §4.2).
+"""LARC, Sutton's Linear-Associator Reinforcement-Comparison learner (RL survey §4.2).
 
 Two linear units read the same input vector ``i`` (the observation, flattened, with a
 constant 1 appended when ``bias=True`` so the threshold can be learned):
@@ -8,7 +8,7 @@ constant 1 appended when ``bias=True`` so the threshold can be learned):
   generator.
 
 After the reinforcement ``r`` both move by the reinforcement comparison ``r − p``
-(seed 002 §4.2, the two displayed equations)::
+(RL survey §4.2, the two displayed equations)::
 
     Δw = α (r − p)(y − ½) i          Δv = β (r − p) i
 
@@ -32,7 +32,7 @@ from typing import Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
-from fuzzyrl import _validation as v
+from fuzzyrl import validation as v
 from fuzzyrl.agents.automata import ImmediateReinforcementAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.errors import ConfigError
@@ -52,7 +52,7 @@ def noise_from_uniform(u: float, kind: str, scale: float) -> float:
 
 @register_agent
 class LARC(ImmediateReinforcementAgent):
-    """Linear-associator reinforcement-comparison (Sutton 1984; seed 002 §4.2).
+    """Linear-associator reinforcement-comparison (Sutton 1984; RL survey §4.2).
 
     Args:
         env: a Gymnasium env with ``Discrete(2)`` actions and ``Box``/``MultiBinary``
@@ -68,6 +68,7 @@ class LARC(ImmediateReinforcementAgent):
     """
 
     name: ClassVar[str] = "larc"
+    accepts: ClassVar[str] = "Box or MultiBinary observations (flattened into the input vector) and Discrete(2) actions"
     state_arrays: ClassVar[tuple[str, ...]] = ("w", "v")
 
     def __init__(
@@ -99,6 +100,20 @@ class LARC(ImmediateReinforcementAgent):
         size = self.n_inputs + int(self.bias)
         self.w = np.zeros(size)
         self.v = np.zeros(size)
+
+    @classmethod
+    def _space_refusal(cls, observation_space: Any, action_space: Any) -> str | None:
+        if not isinstance(action_space, spaces.Discrete) or int(action_space.n) != 2:
+            return f"the action space {action_space} is not Discrete(2)"
+        if not isinstance(observation_space, spaces.Box | spaces.MultiBinary):
+            return f"the observation space {observation_space} is not a Box or MultiBinary vector"
+        return None
+
+    def _env_mismatch(self, env: Any) -> str | None:
+        size = int(np.prod(env.observation_space.shape))
+        if size != self.n_inputs:
+            return f"the env's observations have {size} values; this learner was built for {self.n_inputs}"
+        return super()._env_mismatch(env)
 
     @staticmethod
     def _input_size(env: Any, n_inputs: int | None, where: str) -> int:

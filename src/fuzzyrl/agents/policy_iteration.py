@@ -1,6 +1,6 @@
 """Policy evaluation and policy iteration: dynamic programming on a known model.
 
-Seed 002 §4.3: the value ``e(s)`` of a state under an action map μ is "the cumulative
+RL survey §4.3: the value ``e(s)`` of a state under an action map μ is "the cumulative
 reinforcement collected by the agent provided it starts from state s and follows the action
 map μ thereafter"; the optimal action map maximizes the value of every state.  Howard's
 (1960) policy iteration alternates
@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl._validation import check_int, check_range
 from fuzzyrl.agents.value_iteration import outcome_arrays, value_iteration
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.validation import check_int, check_range
 
 
 def _policy_array(policy: Any, n_states: int, n_actions: int, where: str) -> np.ndarray:

@@ -16,8 +16,9 @@ A resumed run loads the newest complete checkpoint and continues; its final Q-ta
 ``metrics.csv`` are byte-identical to an uninterrupted run's.  ``summary.json`` is written
 last: its presence marks the run finished.
 
-``python -m fuzzyrl.experiments.runner FILE [--resume]`` runs an experiment file (the same
-as ``fuzzyrl run``).
+The env and the learner are built by :mod:`fuzzyrl.experiments.build`; the loop drives any
+learner through the learner contract (:mod:`fuzzyrl.agents.contract`): ``learn`` in chunks,
+``predict`` for evaluation, ``save``/``load`` for checkpoints.
 """
 
 from __future__ import annotations
@@ -34,8 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.errors import ConfigError, SaveFileError
+from fuzzyrl.errors import SaveFileError
 from fuzzyrl.experiments import checkpoint, store
+from fuzzyrl.experiments.build import build_agent, build_env, learn_options
 from fuzzyrl.experiments.config import ExperimentConfig
 
 Progress = Callable[[str, int], None]
@@ -49,65 +51,6 @@ def log_line(run_id: str, message: str, quiet: bool = False) -> None:
     """One log line on stderr naming the run: ``fuzzyrl [RUN] message``."""
     if not quiet:
         print(f"fuzzyrl [{run_id}] {message}", file=sys.stderr, flush=True)
-
-
-# --------------------------------------------------------------------------- building
-def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
-    """The training env of ``cfg`` (with the fuzzy reward wrapper when configured)."""
-    import fuzzyrl
-
-    env = fuzzyrl.make(cfg.env["id"], **cfg.env["kwargs"])
-    if with_reward and cfg.reward.get("kind") == "fuzzy":
-        env = _fuzzy_reward(env, cfg.reward)
-    return env
-
-
-def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
-    """Wrap ``env`` with ``fuzzyrl.rewards.FuzzyRewardWrapper`` over the FCL system; the
-    FCL file's inputs must be exactly the keys of ``reward.inputs``."""
-    from fuzzyrl.experiments.expressions import compile_expression
-    from fuzzyrl.fuzzy.fcl import read_fcl
-    from fuzzyrl.rewards import FuzzyRewardWrapper
-
-    system = read_fcl(Path(reward["fcl"]))
-    if isinstance(system, dict):
-        if len(system) != 1:
-            raise ConfigError(
-                f"reward.fcl = {reward['fcl']!r} holds {len(system)} function blocks; "
-                "use a file with one"
-            )
-        system = next(iter(system.values()))
-    spec = reward["inputs"]
-    missing = [n for n in system.input_names if n not in spec]
-    unknown = [k for k in spec if k not in system.input_names]
-    if missing or unknown:
-        raise ConfigError(
-            f"reward.inputs names {sorted(spec)}; the FCL file {reward['fcl']} has the inputs "
-            f"{list(system.input_names)}" + (f" (missing: {', '.join(missing)})" if missing else "")
-        )
-    exprs = {k: compile_expression(v if isinstance(v, str) else f"obs[{int(v)}]") for k, v in spec.items()}
-
-    def features(obs: Any, info: Any = None) -> dict[str, Any]:
-        o = np.asarray(obs)
-        values = {}
-        for k, f in exprs.items():
-            try:
-                values[k] = f(o, info)
-            except ConfigError as exc:
-                raise ConfigError(f"reward.inputs.{k}: {exc}") from None
-        return values
-
-    kwargs: dict[str, Any] = {"mode": reward["mode"], "weight": reward.get("weight", 1.0)}
-    if reward.get("output") is not None:
-        kwargs["output"] = reward["output"]
-    return FuzzyRewardWrapper(env, system, features=features, **kwargs)
-
-
-def build_agent(cfg: ExperimentConfig, env: Any, seed: int) -> Any:
-    """A fresh agent of ``cfg`` on ``env`` seeded with ``seed``."""
-    from fuzzyrl.agents.registry import make_agent
-
-    return make_agent(cfg.agent["name"], env, seed=seed, **cfg.agent_params)
 
 
 # --------------------------------------------------------------------------- metrics
@@ -193,22 +136,6 @@ class _Budget:
         return None if self.episodes is None else self.episodes - len(agent.episode_returns)
 
 
-def learn_options(agent: Any, cfg: ExperimentConfig) -> dict[str, Any]:
-    """``learn()``'s ``fast_path`` for learners that have a compiled loop (the tabular ones);
-    ``budget.fast_path = true/false`` with any other learner is a ConfigError."""
-    import inspect
-
-    value = cfg.budget["fast_path"]
-    if "fast_path" in inspect.signature(agent.learn).parameters:
-        return {"fast_path": None if value == "auto" else bool(value)}
-    if value != "auto":
-        raise ConfigError(
-            f"'budget.fast_path' = {str(value).lower()}: {type(agent).__name__} has no compiled loop; "
-            'leave it "auto"'
-        )
-    return {}
-
-
 def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     """Run (or resume, or just collect a finished) run; returns the payload the executors
     hand back: ``{"run_id", "seed", "summary", "files": {name: bytes}}``."""
@@ -241,6 +168,34 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     resumed_at = None if ck is None else ck.checkpoint.timesteps
     budget = _Budget(cfg)
     path_kw = learn_options(agent, cfg)
+    events = _event_writer(cfg, folder, resumed_at)
+    try:
+        _learn_loop(task, cfg, agent, env, eval_env, log, rows, budget, path_kw, events, progress)
+    finally:
+        if events is not None:
+            events.close()
+    _finish(task, cfg, agent, rows, time.perf_counter() - start, resumed_at)
+    env.close()
+    eval_env.close()
+    return collect(task)
+
+
+def _event_writer(cfg: ExperimentConfig, folder: Path, resumed_at: int | None) -> Any:
+    """The TensorBoard event file of a run with ``metrics.tensorboard`` (``None`` without);
+    a resumed one drops what the killed session wrote past the checkpoint."""
+    if not cfg.metrics.get("tensorboard"):
+        return None
+    from fuzzyrl.experiments.tensorboard import FOLDER, EventWriter
+
+    return EventWriter(folder / FOLDER, None if resumed_at is None else resumed_at + 1)
+
+
+def _learn_loop(
+    task: RunTask, cfg: ExperimentConfig, agent: Any, env: Any, eval_env: Any, log: Any, rows: list[dict[str, Any]],
+    budget: _Budget, path_kw: dict[str, Any], events: Any, progress: Progress | None,
+) -> None:  # fmt: skip
+    """Learn chunk by chunk to the budget: a metric row after each chunk (evaluated when
+    due), a checkpoint every ``checkpoint_every`` steps and at the end."""
     while not budget.done(agent):
         t0 = agent.num_timesteps
         target = budget.next_boundary(t0)
@@ -260,16 +215,14 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
                 eval_seed(task.seed, t),
             )
         rows.append(metrics_row(agent, cfg, ev))
+        if events is not None:
+            events.scalars(t, {f"fuzzyrl/{k}": v for k, v in rows[-1].items() if k != "timesteps"})
         if finished or t % budget.every == 0:
-            checkpoint.save(folder, agent, env, log, rows)
+            checkpoint.save(Path(task.folder), agent, env, log, rows)
         if progress is not None:
             progress(task.run_id, t - t0)
         if task.parent_pid is not None and os.getppid() != task.parent_pid:
             os._exit(1)  # the driver died (e.g. kill -9): stop, the checkpoint is on disk
-    _finish(task, cfg, agent, rows, time.perf_counter() - start, resumed_at)
-    env.close()
-    eval_env.close()
-    return collect(task)
 
 
 def _checkpoint_loader(cfg: ExperimentConfig, env: Any, seed: int) -> Callable[[Path], Any]:
@@ -396,6 +349,8 @@ def collect(task: RunTask) -> dict[str, Any]:
 
     folder = Path(task.folder)
     files = {n: (folder / n).read_bytes() for n in _FILES if (folder / n).is_file()}
+    for p in sorted(folder.glob("tensorboard/events.out.tfevents.*")):  # metrics.tensorboard
+        files[f"tensorboard/{p.name}"] = p.read_bytes()
     summary = parse_json(files[SUMMARY], str(folder / SUMMARY))
     if not isinstance(summary, dict) or not isinstance(summary.get("final"), dict):
         raise SaveFileError(f"{folder / SUMMARY} is not a run summary; start over with --force")
@@ -412,14 +367,3 @@ def deliver(task: RunTask, payload: dict[str, Any]) -> None:
         path = folder / name
         if data is not None and (not path.is_file() or path.read_bytes() != data):
             store.write_bytes(path, data)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m fuzzyrl.experiments.runner FILE [--resume] …``: same as ``fuzzyrl run``."""
-    from fuzzyrl.experiments.cli import main as cli_main
-
-    return cli_main(["run", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

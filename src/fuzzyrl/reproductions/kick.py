@@ -1,4 +1,4 @@
-"""Zhai et al. 2009 (seed 000 §III–IV, Figs. 3–5): R-learning with a fuzzy reward on the RoboCup kick.
+"""Zhai et al. 2009 (§III–IV, Figs. 3–5): R-learning with a fuzzy reward on the RoboCup kick.
 
 Setting (the paper is garbled; SPEC §7 restates it; every choice below is fuzzyrl's where
 the paper is silent): the kick task ``fuzzyrl/RoboCupKick-v0`` on rcssserver 19.0.0's ball
@@ -20,7 +20,7 @@ and kick model, 20 kick points + the final kick, the ball starting still on a ra
   bootstrap interval over the seeds: a claim holds only when the intervals separate.
   Boltzmann exploration with our falling temperature ``T = 0.01 + 0.49 · 0.9995^t``; the
   paper's rising temperature (``T = 0.5 − 0.49 · 0.9995^t``, "gradually increased") is run
-  beside it for the Fig. 4 pair.  R-learning α (ρ) = 0.05, β (R) = 0.2; Q-learning α = 0.2,
+  beside it for the Fig. 4 pair.  R-learning α (R) = 0.2, β (ρ) = 0.05; Q-learning α = 0.2,
   γ = 0.95.
 * **Fig. 3** — R-learning's ρ per episode and its R-value (the mean over the 20 still-ball
   start states of max_a R(s, a)).
@@ -43,10 +43,11 @@ import numpy as np
 from fuzzyrl.agents import Boltzmann, Exponential, QLearning
 from fuzzyrl.agents.callbacks import BaseCallback
 from fuzzyrl.agents.r_learning import RLearning
-from fuzzyrl.envs.kick import ExpertKicker, KickGame, RoboCupKickEnv, TablePolicy, kick_features, kick_outcome_features
+from fuzzyrl.envs.kick import ExpertKicker, KickGame, RoboCupKickEnv, kick_features, kick_outcome_features
 from fuzzyrl.envs.kick.plans import enumerate_plans
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.fuzzy import load_builtin
+from fuzzyrl.policies import TablePolicy
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
 from fuzzyrl.reproductions.intervals import Interval, above, fmt_ci, mean_ci
 from fuzzyrl.rewards import FuzzyReward, FuzzyRewardWrapper
@@ -108,7 +109,7 @@ def make_learner(config: str, seed: int) -> tuple[Any, RoboCupKickEnv]:
         env = FuzzyRewardWrapper(base, load_builtin(name), features)
     explore = Boltzmann(TEMPERATURES[temperature])
     if learner == "r_learning":
-        return RLearning(env, alpha=RHO_STEP, beta=R_STEP, exploration=explore, seed=seed), base
+        return RLearning(env, alpha=R_STEP, beta=RHO_STEP, exploration=explore, seed=seed), base
     return QLearning(env, alpha=Q_ALPHA, gamma=Q_GAMMA, exploration=explore, seed=seed), base
 
 
@@ -187,7 +188,7 @@ def reward_optima() -> dict[str, float]:
 @reproduction(
     "kick",
     "RoboCup 2D kick: R-learning with a fuzzy reward vs Q-learning (Zhai et al. 2009)",
-    "000_831dcd6b192d5843.txt",
+    "zhai2009",
     "Zhai, Chen, Li, Guo, IMECS 2009, §III–IV, Figs. 3–5",
 )
 def run(ctx: ReproContext) -> Findings:

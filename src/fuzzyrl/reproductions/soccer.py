@@ -1,4 +1,4 @@
-"""Costello (2007, seed 003 §4.2.5–4.2.6, Figs. 11–12, Tables 1–2): an RL player in Simple Soccer.
+"""Costello (2007 §4.2.5–4.2.6, Figs. 11–12, Tables 1–2): an RL player in Simple Soccer.
 
 Red's four field players share one decision point (their message handler) against Buckland's
 scripted blue team.  Each condition is one long match per seed, played until a number of goals
@@ -173,7 +173,7 @@ def default_mask_or_action(state: int, actions: int) -> int:
 @reproduction(
     "soccer",
     "Simple Soccer: an RL player against Buckland's scripted team (conceded-to-scored ratios)",
-    "003_671f52cc3fd43305.txt",
+    "costello2007",
     "Costello 2007 §4.2.5–4.2.6, Figs. 11–12, Tables 1–2; Buckland 2005 ch. 4",
 )
 def run(ctx: ReproContext) -> Findings:

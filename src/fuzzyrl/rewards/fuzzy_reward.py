@@ -1,6 +1,6 @@
 """Fuzzy reward function: a fuzzy system over state variables as the reinforcement function.
 
-Zhai et al. (IMECS 2009, seed 000 §II.A): "the state vector in reinforcement learning is
+Zhai et al. (IMECS 2009 §II.A): "the state vector in reinforcement learning is
 regarded as the input vector of the fuzzy inference system ... and the reward signal r is
 seen as the output".  :class:`FuzzyReward` is that function as a plain callable
 ``reward(obs, info) -> float`` (or an array for a batch of observations);
@@ -26,10 +26,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 
-from fuzzyrl._validation import as_finite_float, check_choice, check_int
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.fuzzy.inference import infer
 from fuzzyrl.fuzzy.systems import FuzzySystem
+from fuzzyrl.validation import as_finite_float, check_choice, check_int
 
 __all__ = ["FuzzyReward", "FuzzyRewardVectorWrapper", "FuzzyRewardWrapper"]
 

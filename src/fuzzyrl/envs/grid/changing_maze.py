@@ -1,6 +1,6 @@
 """Mazes that change while the agent learns: Sutton & Barto's blocking and shortcut mazes.
 
-The survey (seed 002 §4.3) says Dyna-Q+'s exploration bonus "renders the algorithm
+The survey (§4.3) says Dyna-Q+'s exploration bonus "renders the algorithm
 sensitive to possible structural changes taking place in the world"; Sutton (1990) showed
 it on two 6 × 9 mazes whose wall moves after a fixed number of steps (Sutton & Barto 1998
 §9.3, Figs. 9.6–9.7; 2018 §8.3, Examples 8.2–8.3).  :class:`ChangingMaze` is a
@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl import _validation as v
+from fuzzyrl import validation as v
 from fuzzyrl.envs.grid.maze import BARRIER, DEST, FREE, START, MazeWorld, bfs_distances, load_map_text, maze_tables
 from fuzzyrl.envs.grid.maze import parse_map as _parse_map
 from fuzzyrl.envs.tabular import TransitionTables
@@ -82,7 +82,7 @@ class ChangingMaze(MazeWorld):
     R. Sutton, *Integrated architectures for learning, planning and reacting based on
     approximating dynamic programming*, ICML 1990.  R. Sutton and A. Barto, *Reinforcement
     Learning: An Introduction*, 1998 §9.3 Figs. 9.6–9.7; 2018 §8.3 Examples 8.2–8.3.
-    Seed 002 §4.3 (Dyna-Q+).
+    RL survey §4.3 (Dyna-Q+).
 
     ## Version History
     - v0: initial version.
@@ -127,7 +127,9 @@ class ChangingMaze(MazeWorld):
         self.layout = 0
 
     # ------------------------------------------------------------------ dynamics
-    def _set_layout(self, k: int) -> None:
+    def set_layout(self, k: int) -> None:
+        """Put layout ``k`` in force (its tables, map, distances and free cells); the step
+        clock is not touched (see :class:`~fuzzyrl.envs.tabular.ChangingLayouts`)."""
         self.layout = k
         labels = self.layouts[k]
         self._use_tables(self.layout_tables[k])
@@ -141,7 +143,7 @@ class ChangingMaze(MazeWorld):
         while k < len(changes) and self.total_steps >= changes[k] and not self.walled[k + 1, self.s]:
             k += 1
         if k != self.layout:
-            self._set_layout(k)
+            self.set_layout(k)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
         s, info = super().reset(seed=seed, options=options)
@@ -169,7 +171,7 @@ class ChangingMaze(MazeWorld):
             raise ConfigError(f"{where}: expected a dict with keys {sorted(_STATE_KEYS)}; got {state!r}")
         layout = v.check_int("layout", state["layout"], 0, len(self.layouts) - 1, where=where)
         s = v.check_int("s", state["s"], 0, self.tables.n_states - 1, where=where)
-        self._set_layout(layout)
+        self.set_layout(layout)
         self.s = s
         self.total_steps = v.check_int("total_steps", state["total_steps"], 0, where=where)
         last = state["lastaction"]

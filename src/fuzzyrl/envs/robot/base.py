@@ -1,4 +1,4 @@
-"""The shared core of the robot navigation envs (seed 001): world, body, episodes, pictures.
+"""The shared core of the robot navigation envs (Cherroun & Boumehraz 2012): world, body, episodes, pictures.
 
 :class:`RobotEnv` owns a :class:`~fuzzyrl.envs.robot.worlds.Scenario`, a
 :class:`~fuzzyrl.envs.robot.robot.Body` and the episode bookkeeping; each task (goal
@@ -24,7 +24,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from fuzzyrl import _validation as v
+from fuzzyrl import validation as v
 from fuzzyrl.envs.robot import render as _render
 from fuzzyrl.envs.robot.kernels import distance
 from fuzzyrl.envs.robot.robot import Body, RobotParams, wrap_angle

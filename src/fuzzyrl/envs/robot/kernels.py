@@ -3,7 +3,7 @@ compiled learner loops.
 
 :class:`~fuzzyrl.envs.robot.robot.Body` calls :func:`move`, :func:`sense` and
 :func:`errors`, and :func:`robot_step` strings them together with a task's command,
-observation and reward (seed 001 eqs. 7, 12, 13) exactly as
+observation and reward (Cherroun & Boumehraz 2012 eqs. 7, 12, 13) exactly as
 :meth:`RobotEnv.step <fuzzyrl.envs.robot.base.RobotEnv.step>` does, so a compiled loop that
 calls :func:`robot_step` gives the env's numbers bit for bit (the same code does the
 arithmetic; tested).  Resets (the start draws) stay in Python.

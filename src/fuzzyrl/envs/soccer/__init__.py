@@ -1,4 +1,4 @@
-"""Simple Soccer (Buckland 2005, ch. 4; Costello 2007, seed 003 §4) with its scripted teams,
+"""Simple Soccer (Buckland 2005, ch. 4; Costello 2007 §4) with its scripted teams,
 explicit decision points, a Gymnasium env for an RL player and a PettingZoo parallel env.
 
 ``SoccerGame`` is the match (the readable Python reference) and ``CompiledMatch`` the same

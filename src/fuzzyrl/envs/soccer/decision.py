@@ -1,4 +1,4 @@
-"""The field player's message handler as a decision point (seed 003 §4.2.3, Appendix B).
+"""The field player's message handler as a decision point (Costello 2007 §4.2.3, Appendix B).
 
 When a field player receives a message other than GoHome (an environment rule: go to the
 default home region), its handler reads seven booleans and picks a 7-bit action mask.

@@ -8,7 +8,6 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from fuzzyrl._validation import check_choice
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
@@ -16,6 +15,7 @@ from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.validation import check_choice
 
 ENGINES = ("compiled", "python")
 Match = SoccerGame | CompiledMatch
@@ -82,7 +82,7 @@ def advance_to_decision(game: Match, team_goal: int, limit: int, goal_ends: bool
 class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     """
     Simple Soccer (Buckland 2005, ch. 4) with an RL player at the field players' message
-    handler, as in Costello (2007, seed 003 §4.2.3, Appendix B).
+    handler, as in Costello (2007 §4.2.3, Appendix B).
 
     ## Description
     Two teams of a keeper and four field players play on a 660 × 360 px pitch at 60 ticks

@@ -36,8 +36,8 @@ import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-from fuzzyrl._validation import check_range
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.validation import check_range
 
 TICKS_PER_SECOND = 60
 SWITCHES = ("keeper_window_y", "keeper_separation", "cumulative_steering", "hot_region_y",
