@@ -3,6 +3,9 @@ give the interpreter's numbers bit for bit."""
 
 from __future__ import annotations
 
+import functools
+import re
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -130,3 +133,68 @@ def test_kernel_shape_codes_follow_membership_shapes() -> None:
     comp = compile_system(load_builtin("robot_goal_seeking"))
     assert comp.n_terms >= 1 and comp.stack_depth >= 1
     assert repr(comp).startswith("CompiledSystem(inputs=")
+
+
+def _bits(values) -> np.ndarray:
+    return np.asarray(list(values), dtype=np.float64).view(np.uint64)
+
+
+def _two_output_system(**kw) -> CenterAverageSystem:
+    lmh = ("L", "M", "H")
+    a, b, r, s = (LinguisticVariable.uniform(n, 0.0, 1.0, lmh) for n in ("a", "b", "r", "s"))
+    rules = tuple(f"IF a IS {x} AND b IS {y} THEN r IS {lmh[(i + j) // 2]}, s IS {lmh[2 - j]}"
+                  for i, x in enumerate(lmh) for j, y in enumerate(lmh))
+    return CenterAverageSystem((a, b), (r, s), rules, and_method="prod", **kw)
+
+
+_MAKERS = {"one output": lambda: _tri_system(and_method="prod"), "two outputs": _two_output_system}
+
+
+@functools.cache
+def _specialised(name: str) -> tuple[CenterAverageSystem, CompiledSystem]:
+    """A definition and its compiled form, specialised (cached on the definition)."""
+    system = _MAKERS[name]()
+    return system, compile_system(system).specialise()
+
+
+_FLOATS = st.one_of(st.floats(allow_nan=False), st.sampled_from([0.0, -0.0, 0.5, 1.0, 0.25, 1e-300, -1e-300]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(sorted(_MAKERS)), _FLOATS, _FLOATS)
+def test_single_calls_equal_the_batch_and_the_interpreter_bit_for_bit(name, a, b) -> None:
+    """The single-call path (floats in, a dict out: the generated wrapper around the kernel
+    compiled for floats) gives the specialised batch kernel's and the interpreter's numbers,
+    compared bit for bit (IEEE patterns, so even the sign of a zero counts)."""
+    system, comp = _specialised(name)
+    assert comp.single_call is not None
+    one = infer(system, {"a": a, "b": b})
+    assert list(one) == list(comp.output_names) and all(type(v) is float for v in one.values())
+    batch = comp.evaluate(np.array([[a, b]]))[0]
+    interpreted = _interpreted(comp, np.array([[a, b]]))[0][0]
+    fresh = infer(_MAKERS[name](), {"a": a, "b": b})  # an equal definition, never specialised
+    assert np.array_equal(_bits(one.values()), _bits(batch))
+    assert np.array_equal(_bits(one.values()), _bits(interpreted))
+    assert np.array_equal(_bits(one.values()), _bits(fresh.values()))
+
+
+def test_single_call_path_refuses_and_converts_like_the_general_path() -> None:
+    for out_of_range in ("clip", "raise"):
+        comp = compile_system(_two_output_system(out_of_range=out_of_range)).specialise()
+        general = compile_system(_two_output_system(out_of_range=out_of_range))  # never specialised
+        assert comp.single_call is not None and general.single_call is None
+        for bad in ({"a": float("nan"), "b": 0.5}, {"a": 0.5}, {"a": 0.5, "b": 0.5, "c": 0.1},
+                    {"a": 0.5, "b": 1.5}, {"a": -0.5, "b": float("inf")}, {"a": 0.5, "b": "x"}):
+            try:
+                want = general(bad)
+            except ConfigError as exc:
+                with pytest.raises(ConfigError, match=re.escape(str(exc))):
+                    comp(bad)
+            else:
+                assert comp(bad) == want
+        for converted in ({"a": 1, "b": np.float32(0.25)}, {"a": np.float64(0.3), "b": True}):
+            assert comp(converted) == general(converted) == comp({k: float(v) for k, v in converted.items()})
+        arrays = comp({"a": np.array([0.1, 0.9]), "b": 0.5})
+        assert set(arrays) == {"r", "s"} and arrays["r"].shape == (2,)
+        one, w = comp({"a": 0.3, "b": 0.6}, return_strengths=True)
+        assert one == comp({"a": 0.3, "b": 0.6}) and np.array_equal(w, general.strengths([0.3, 0.6]))

@@ -140,15 +140,23 @@ class CompiledSystem:
         self._lo = lo.tolist()
         self._hi = hi.tolist()
         self._special: dict[bool, tuple[Callable[..., Any], ...]] = {}
+        #: Once specialised: ``single_call(inputs)`` evaluates one sample given as Python
+        #: floats into a dict, with the checks of ``infer`` (anything else goes the general
+        #: way); see :func:`fuzzyrl.fuzzy.specialise.single_call`.  ``None`` before.
+        self.single_call: Callable[[Mapping[str, Any]], dict[str, float]] | None = None
 
     # ------------------------------------------------------------------ specialised kernels
     def specialise(self, strengths: bool = False) -> CompiledSystem:
         """Compile the kernel specialised on the rule table now (``evaluate`` does it on first
         use); afterwards ``comp(inputs)`` and ``infer`` use it for batches too."""
         if strengths not in self._special:
-            from fuzzyrl.fuzzy.specialise import specialised_kernels
+            from fuzzyrl.fuzzy.specialise import single_call, specialised_kernels
 
-            self._special[strengths] = specialised_kernels(self.ints, self.floats, strengths)
+            kernels = specialised_kernels(self.ints, self.floats, strengths)
+            if not strengths:
+                self.single_call = single_call(kernels[1], self.input_names, self.output_names, self._lo,
+                                               self._hi, self.clip, self._infer)
+            self._special[strengths] = kernels
         return self
 
     @property
@@ -207,6 +215,12 @@ class CompiledSystem:
 
     def infer(self, inputs: Mapping[str, ArrayLike], return_strengths: bool = False) -> Any:
         """The same as calling the object (``comp(inputs)``)."""
+        if self.single_call is not None and not return_strengths:
+            return self.single_call(inputs)
+        return self._infer(inputs, return_strengths)
+
+    def _infer(self, inputs: Mapping[str, ArrayLike], return_strengths: bool) -> Any:
+        """The general path: numbers of any type, arrays, and every refusal."""
         try:
             vals: list[Any] = [inputs[n] for n in self.input_names]
         except KeyError:
@@ -223,16 +237,15 @@ class CompiledSystem:
         return self._call_arrays(vals, return_strengths)
 
     def _call_one(self, x: list[float], return_strengths: bool) -> Any:
-        special = self._special.get(return_strengths)
-        if special is not None:
-            ys, ws, bad = special[1](*x)
-            if bad >= 0:
-                self._refuse(bad, x[bad])
-            one = dict(zip(self.output_names, ys, strict=False))  # strict=True costs a check per call
-            return (one, np.array(ws, dtype=np.float64)) if return_strengths else one
         for i, v in enumerate(x):
             if v != v or (not self.clip and not self._lo[i] <= v <= self._hi[i]):
                 self._refuse(i, v)
+        special = self._special.get(return_strengths)
+        if special is not None:  # the kernel returns the outputs then the strengths, flat
+            got = special[1](*x)
+            flat = got if isinstance(got, tuple) else (got,)
+            one = dict(zip(self.output_names, flat[:self.n_outputs], strict=True))
+            return (one, np.array(flat[self.n_outputs:], dtype=np.float64)) if return_strengths else one
         w = np.empty(self.n_rules)
         y = _run_one(self.ints, self.floats, np.array(x), w).tolist()
         out = dict(zip(self.output_names, y, strict=True))

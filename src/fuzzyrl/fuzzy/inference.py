@@ -55,7 +55,10 @@ def infer(system: FuzzySystem, inputs: Mapping[str, ArrayLike], *,
     one system many times, ``compile_system(system)`` gives the compiled object itself
     (``evaluate`` for batches by a kernel specialised on the rule table).
     """
-    return (system._compiled or compile_system(system)).infer(inputs, return_strengths)
+    comp = system._compiled or compile_system(system)
+    if comp.single_call is not None and not return_strengths:  # specialised: floats in, a dict out
+        return comp.single_call(inputs)
+    return comp.infer(inputs, return_strengths)
 
 
 def membership_degrees(system: FuzzySystem,
