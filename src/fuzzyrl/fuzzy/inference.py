@@ -53,7 +53,10 @@ def infer(system: FuzzySystem, inputs: Mapping[str, ArrayLike], *,
     weights): shape ``(n_rules,)`` for scalars, ``inputs shape + (n_rules,)`` for arrays.
     Pure: the definition is not changed (its compiled form is cached on it).  To evaluate
     one system many times, ``compile_system(system)`` gives the compiled object itself
-    (``evaluate`` for batches by a kernel specialised on the rule table).
+    (``evaluate`` for batches by a kernel specialised on the rule table).  Once specialised
+    (``evaluate`` or ``specialise()``), a single call with Python floats goes straight to that
+    kernel through a wrapper generated for the system (no NumPy array per call; the same
+    numbers bit for bit, the same checks); other values take the general path.
     """
     comp = system._compiled or compile_system(system)
     if comp.single_call is not None and not return_strengths:  # specialised: floats in, a dict out
