@@ -103,7 +103,7 @@ def single_rate(system: Any, xs: list[list[float]]) -> float:
     def run() -> None:
         for a, b in xs:
             infer(system, {"a": a, "b": b})
-    return best_rate(run, len(xs), 2)
+    return best_rate(run, len(xs), 5)  # best of 5, as the batch rows: the machine is shared
 
 
 def tables(quick: bool = False, runs: int = 3) -> list[Table]:

@@ -59,8 +59,9 @@ def infer(system: FuzzySystem, inputs: Mapping[str, ArrayLike], *,
     numbers bit for bit, the same checks); other values take the general path.
     """
     comp = system._compiled or compile_system(system)
-    if comp.single_call is not None and not return_strengths:  # specialised: floats in, a dict out
-        return comp.single_call(inputs)
+    call = comp.single_call  # set once specialised: floats in, a dict out
+    if call is not None and not return_strengths:
+        return call(inputs)
     return comp.infer(inputs, return_strengths)
 
 
