@@ -13,6 +13,7 @@ bootstraps from the next state and resets, exactly as ``learn()`` does on the ge
 
 from __future__ import annotations
 
+import functools
 import math
 import threading
 from typing import Any
@@ -525,8 +526,14 @@ SCHEDULE_KINDS = (float(CONSTANT), float(LINEAR), float(EXPONENTIAL))
 def step_entry_points(q: Any, visits: Any, p: Any, u: Any, upos: Any) -> tuple[Any, Any]:
     """:func:`choose_step` and :func:`learn_step` compiled for these arrays' types, called
     without the dispatcher's matching of argument types (most of a call's cost here): the
-    caller passes arrays of the same types, and Python ints, floats and bools, every time."""
-    q_t, v_t, p_t, u_t, pos_t = (numba.typeof(x) for x in (q, visits, p, u, upos))
+    caller passes arrays of the same types, and Python ints, floats and bools, every time.
+    Looked up once per combination of types (``compile`` takes the compiler's lock and
+    normalises the signature: milliseconds, paid by every ``learn`` call before)."""
+    return _entry_points(*(numba.typeof(x) for x in (q, visits, p, u, upos)))
+
+
+@functools.cache
+def _entry_points(q_t: Any, v_t: Any, p_t: Any, u_t: Any, pos_t: Any) -> tuple[Any, Any]:
     i64, f64, b1 = numba.int64, numba.float64, numba.boolean
     return (choose_step.compile((q_t, p_t, u_t, pos_t, i64, i64, i64)),
             learn_step.compile((q_t, v_t, p_t, u_t, pos_t, i64, i64, i64, i64, f64, i64, b1, b1, i64, b1)))

@@ -30,7 +30,7 @@ from numba import njit
 from fuzzyrl.agents.callbacks import BaseCallback, CallbackList
 from fuzzyrl.agents.exploration import BOLTZMANN, EPSILON_GREEDY
 from fuzzyrl.agents.fast import SCHEDULE_KINDS, _sched
-from fuzzyrl.agents.streams import UniformBlock
+from fuzzyrl.agents.streams import FIRST_STEPS, UniformBlock
 from fuzzyrl.envs.robot import kernels as rk
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking
@@ -490,7 +490,8 @@ def fast_chunk(agent: Any, cb: BaseCallback | None, fast_path: bool | None, base
 def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int, max_episodes: int) -> bool:
     """``FuzzyQLearning._learn_steps`` on the compiled path (the same numbers)."""
     pk = _Packed(agent)
-    block = UniformBlock(agent.rng, max(min(BLOCK, pk.draws * n_steps), pk.draws, 1))
+    cap = max(BLOCK, pk.draws, 1)
+    block = UniformBlock(agent.rng, max(min(BLOCK, pk.draws * n_steps, pk.draws * FIRST_STEPS), pk.draws, 1))
     u = block.draw(block.buf.size)
     upos = np.zeros(1, dtype=np.int64)
     loop = np.zeros(6, dtype=np.int64)
@@ -527,8 +528,7 @@ def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int,
                 agent.episode_lengths.extend(rs.lens[:ended].tolist())
                 episodes += ended
             if status == NEED_DRAWS:
-                block.settle(int(upos[0]))
-                u[:] = block.draw(u.size)
+                u = block.refill(int(upos[0]), cap)
                 upos[0] = 0
             elif status == EPISODE_END:
                 if not ended:

@@ -57,6 +57,10 @@ class ScriptedStream:
         return self.position
 
 
+#: Steps' worth of uniforms in the first block of a loop that refills with
+#: :meth:`UniformBlock.refill` (``learn`` called for one episode draws little).
+FIRST_STEPS = 256
+
 # Bit generators whose double costs exactly one 64-bit output, so ``advance(k)`` skips k doubles.
 _ONE_WORD_PER_DOUBLE = (np.random.PCG64, np.random.PCG64DXSM)
 
@@ -102,3 +106,12 @@ class UniformBlock:
         elif used:
             self.rng.random(used)
         self._drawn = used
+
+    def refill(self, used: int, cap: int) -> np.ndarray:
+        """:meth:`settle` after ``used``, then the next uniforms in a buffer twice as large
+        (at most ``cap``; a new array): a block starts small, so that a call that runs a short
+        episode draws (and gives back) few numbers, and grows for long runs."""
+        self.settle(used)
+        if self.buf.size < cap:
+            self.buf = np.empty(min(2 * self.buf.size, cap))
+        return self.draw(self.buf.size)
