@@ -38,6 +38,9 @@ ST_STATE, ST_PENDING, ST_EP_LEN, ST_T, ST_N_EP = 0, 1, 2, 3, 4
 ENV_DRAWS, AGENT_DRAWS = 2, 4
 #: Uniforms drawn per block (per stream) by the compiled loops.
 BLOCK = 1 << 16
+#: Steps' worth of uniforms in the first block of a loop that refills with
+#: :meth:`~fuzzyrl.agents.streams.UniformBlock.refill` (``learn`` for one episode draws little).
+FIRST_STEPS = 256
 
 
 @njit(cache=True, inline="always")

@@ -29,8 +29,8 @@ from numba import njit
 
 from fuzzyrl.agents.callbacks import BaseCallback, CallbackList
 from fuzzyrl.agents.exploration import BOLTZMANN, EPSILON_GREEDY
-from fuzzyrl.agents.fast import SCHEDULE_KINDS, _sched
-from fuzzyrl.agents.streams import FIRST_STEPS, UniformBlock
+from fuzzyrl.agents.fast import FIRST_STEPS, SCHEDULE_KINDS, _sched
+from fuzzyrl.agents.streams import UniformBlock
 from fuzzyrl.envs.robot import kernels as rk
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking

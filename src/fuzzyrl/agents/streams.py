@@ -57,10 +57,6 @@ class ScriptedStream:
         return self.position
 
 
-#: Steps' worth of uniforms in the first block of a loop that refills with
-#: :meth:`UniformBlock.refill` (``learn`` called for one episode draws little).
-FIRST_STEPS = 256
-
 # Bit generators whose double costs exactly one 64-bit output, so ``advance(k)`` skips k doubles.
 _ONE_WORD_PER_DOUBLE = (np.random.PCG64, np.random.PCG64DXSM)
 

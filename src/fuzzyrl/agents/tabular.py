@@ -31,7 +31,7 @@ from fuzzyrl.agents.inputs import DiscreteIndexer, discrete_indexer
 from fuzzyrl.agents.interaction import InteractiveAgent, bar_kind
 from fuzzyrl.agents.seeding import AgentSeeds, make_seeds
 from fuzzyrl.agents.step_size import StepSize, VisitCountStepSize, make_step_size
-from fuzzyrl.agents.streams import FIRST_STEPS, UniformBlock
+from fuzzyrl.agents.streams import UniformBlock
 from fuzzyrl.errors import ConfigError, SaveFileError
 
 
@@ -343,7 +343,7 @@ class TabularAgent(InteractiveAgent):
         self._flat()  # the tables contiguous, of the kernels' types
         q, vis, p = self.q_table, self.visits, self._parameters()
         assert isinstance(self.rng, np.random.Generator)
-        block = UniformBlock(self.rng, min(fast.BLOCK, fast.AGENT_DRAWS * n_steps, fast.AGENT_DRAWS * FIRST_STEPS))
+        block = UniformBlock(self.rng, min(fast.BLOCK, fast.AGENT_DRAWS * n_steps, fast.AGENT_DRAWS * fast.FIRST_STEPS))
         u = block.draw(block.buf.size)
         upos = np.zeros(1, dtype=np.int64)
         choose, learn = fast.step_entry_points(q, vis, p, u, upos)
