@@ -102,3 +102,12 @@ class UniformBlock:
         elif used:
             self.rng.random(used)
         self._drawn = used
+
+    def refill(self, used: int, cap: int) -> np.ndarray:
+        """:meth:`settle` after ``used``, then the next uniforms in a buffer twice as large
+        (at most ``cap``; a new array): a block starts small, so that a call that runs a short
+        episode draws (and gives back) few numbers, and grows for long runs."""
+        self.settle(used)
+        if self.buf.size < cap:
+            self.buf = np.empty(min(2 * self.buf.size, cap))
+        return self.draw(self.buf.size)

@@ -345,7 +345,7 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
         self._flat()  # the tables contiguous, of the kernels' types
         q, vis, p = self.q_table, self.visits, self._parameters()
         assert isinstance(self.rng, np.random.Generator)
-        block = UniformBlock(self.rng, min(fast.BLOCK, fast.AGENT_DRAWS * n_steps))
+        block = UniformBlock(self.rng, min(fast.BLOCK, fast.AGENT_DRAWS * n_steps, fast.AGENT_DRAWS * fast.FIRST_STEPS))
         u = block.draw(block.buf.size)
         upos = np.zeros(1, dtype=np.int64)
         choose, learn = fast.step_entry_points(q, vis, p, u, upos)
@@ -359,8 +359,7 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
         try:
             for i in range(n_steps):
                 if left == 0:
-                    block.settle(int(upos[0]))
-                    u[:] = block.draw(u.size)
+                    u = block.refill(int(upos[0]), fast.BLOCK)
                     upos[0] = 0
                     left = u.size // fast.AGENT_DRAWS
                 left -= 1
