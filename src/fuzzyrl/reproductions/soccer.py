@@ -325,18 +325,19 @@ def run(ctx: ReproContext) -> Findings:
     a_row = rows4.get(STATE_A)
     a_text = "not reached" if a_row is None else f"{a_row['learned_actions']} (default {a_row['default_action']})"
     comparisons = [
-        Comparison("conceded/scored, random decisions (overall, mean [95 % CI] over seeds)", 6.66,
-                   iv("random_ratio"), within("random_ratio", 6.66),
-                   f"{n} seeds × {goals} goals; per 15 goals {iv('random_ratio_per15')}"),
-        Comparison("conceded/scored, default vs default", 1.0, iv("default_vs_default_ratio"),
+        Comparison("conceded/scored per 15 goals, random decisions (mean [95 % CI] over seeds)", 6.66,
+                   iv("random_ratio_per15"), within("random_ratio_per15", 6.66),
+                   f"{n} seeds × {goals} goals; over all goals {iv('random_ratio')}"),
+        Comparison("conceded/scored over all goals, default vs default", 1.0, iv("default_vs_default_ratio"),
                    within("default_vs_default_ratio", 1.0),
                    f"red {d_for} : blue {d_against}; per 15 goals {iv('default_ratio_per15')} (two evenly scoring "
                    f"teams give {metrics['even_teams_expected_ratio_per15']:.2f} per 15 goals, Jensen)"),
-        Comparison("conceded/scored, Q-learning 128 actions", 3.77, iv("learner128_ratio"),
-                   within("learner128_ratio", 3.77),
-                   f"from an empty table, γ 0.9, α 1/n, ε 0.1; per 15 goals {iv('learner128_ratio_per15')}"),
-        Comparison("conceded/scored, Q-learning 4 actions", 1.81, iv("learner4_ratio"), within("learner4_ratio", 1.81),
-                   f"per 15 goals {iv('learner4_ratio_per15')}; first third of the goals "
+        Comparison("conceded/scored per 15 goals, Q-learning 128 actions", 3.77, iv("learner128_ratio_per15"),
+                   within("learner128_ratio_per15", 3.77),
+                   f"from an empty table, γ 0.9, α 1/n, ε 0.1; over all goals {iv('learner128_ratio')}"),
+        Comparison("conceded/scored per 15 goals, Q-learning 4 actions", 1.81, iv("learner4_ratio_per15"),
+                   within("learner4_ratio_per15", 1.81),
+                   f"over all goals {iv('learner4_ratio')}; first third of the goals "
                    f"{iv('learner4_ratio_first_third')}, last third {iv('learner4_ratio_last_third')}"),
         Comparison("best possible with 10 % exploration (simulated: default + 10 % random decisions)", 1.57,
                    iv("best_with_exploration_ratio"), within("best_with_exploration_ratio", 1.57),
@@ -357,10 +358,11 @@ def run(ctx: ReproContext) -> Findings:
                    f"{iv('learner4_ratio_first_third')} → {iv('learner4_ratio_last_third')}",
                    below("learner4_ratio_last_third", "learner4_ratio_first_third"),
                    f"conceded/scored over the first and the last third of the {goals} goals"),
-        Comparison("learned greedy table (4 actions) against the scripted team, ε = 0", "≈ 1 (the default's play)",
-                   iv("greedy_table_ratio_eps0"), within("greedy_table_ratio_eps0", 1.0),
+        Comparison("learned greedy table (4 actions) against the scripted team, ε = 0, over all goals",
+                   "not in the thesis", iv("greedy_table_ratio_eps0"), None,
                    f"{eval_goals} goals per seed; at ε = 0.1 {iv('learner4_greedy_eps0.1_ratio')}; 128 actions: "
-                   f"ε = 0 {iv('learner128_greedy_eps0_ratio')}, ε = 0.1 {iv('learner128_greedy_eps0.1_ratio')}"),
+                   f"ε = 0 {iv('learner128_greedy_eps0_ratio')}, ε = 0.1 {iv('learner128_greedy_eps0.1_ratio')}; the "
+                   "default's own table gives the default-vs-default ratio", kind="demo"),
         Comparison("state most often before the learner's goals (Table 1)", f"{STATE_A} (state A)",
                    t4["most_before_scored"], t4["most_before_scored"] == STATE_A,
                    "4-action learner, all seeds; state bits: supporting, no receiver, kickable, msg ReceiveBall, "
@@ -369,6 +371,12 @@ def run(ctx: ReproContext) -> Findings:
                    a_text, None, "4 actions: 0 receive, 1 support, 2 wait, 3 accept the pass request; our state A "
                    "player is not yet supporting, so 'support' is the default's branch", kind="demo"),
     ]  # fmt: skip
+    if long_run:
+        comparisons.append(Comparison(
+            f"128-action learner, one run of {long_run['goals']} goals: conceded/scored over its first and last 727",
+            "3.77 (per 15 goals, over 727 goals)",
+            f"{long_run['ratio_first_727']:.2f} → {long_run['ratio_last_727']:.2f}", None,
+            f"seed {seeds[0]}; over all its goals {long_run['ratio_all']:.2f}", kind="demo"))  # fmt: skip
     speed = ", ".join(f"{k} {metrics[f'{k}_ticks_per_second']:,.0f} ticks/s" for k in conditions)
     notes = (
         f"{'Full' if ctx.full else 'Quick'} mode: {n} seeds, {goals} goals per match (both sides), each condition "
@@ -376,7 +384,10 @@ def run(ctx: ReproContext) -> Findings:
         + (f"; the 128-action learner also plays one run of {long_goals} goals (seed {seeds[0]})" if long_goals else "")
         + f". Stopped early: {stopped or 'none'}. Ratios: conceded/scored over all goals (the results keys, mean and "
         "95 % t-interval over seeds) and averaged over 15-goal windows as the thesis plots them (a window without a "
-        "goal of ours counts conceded/1; small counts inflate this mean). The game is the book's (SoccerParams "
+        "goal of ours counts conceded/1; small counts inflate this mean). The rows on the thesis's measured figures "
+        "(random, the two learners) compare its statistic, the per-15 mean; default vs default (the thesis's 1 is "
+        "the symmetry) and best with exploration (computed in the thesis) compare the ratio over all goals. "
+        "The game is the book's (SoccerParams "
         "defaults) with its two defects fixed (shots across the goal mouth; no freezes), so the thesis's game, which "
         "aimed every shot at the goal's centre line and hung, is not ours: the absolute ratios can differ. The "
         "learners use the package's QLearning through SimpleSoccerEnv with the thesis's update at the next decision "
