@@ -12,27 +12,32 @@ this machine (SOCCER_FACTS §3); the targets are (a) ≥ 150,000, (b) ≥ 330,00
 100,000.  Wall-clock rates are noisy on a shared machine: each row also gives the rate per
 second of the process's CPU time, and the best of ``--repeats`` runs.
 
-``--soak N`` also plays N ticks over many seeds and policies (``fuzzyrl.envs.soccer.soak``)
-and reports the freezes (stalls: 600 open-play ticks without a kick).
+``tables()`` (for ``run_all.py``, key ``soccer`` and ``soccer-soak``) also soaks: 10 M ticks
+over 20 seeds of each of red's policies (``fuzzyrl.envs.soccer.soak``: the default, random
+masks, fixed random tables, and greedy tables learned by short Q-learning runs at ε 0 and 0.1)
+and counts the freezes (stalls: 600 open-play ticks without a kick).
 
-Run: python benchmarks/bench_soccer.py [--ticks N] [--repeats R] [--soak N]
+Run: python benchmarks/bench_soccer.py [--ticks N] [--repeats R] [--soak N] [--quick]
+     python benchmarks/run_all.py --only soccer
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import os
-import platform
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numba
 import numpy as np
+from common import Table, print_tables, ratio_range, verdict
 
 from fuzzyrl.envs.soccer import CompiledMatch, SimpleSoccerEnv, SoccerGame, simulate_batch
+from fuzzyrl.envs.soccer.codes import STALL_TICKS
 from fuzzyrl.envs.soccer.decision import default_four_action
 from fuzzyrl.envs.soccer.soak import soak
+from fuzzyrl.reproductions.soccer import learned_soak_policies
 
 CPP_TICKS_PER_SECOND = 330_000
 
@@ -99,46 +104,89 @@ def python_match(ticks: int) -> Callable[[], int]:
     return go
 
 
+TARGETS = {"one match (compiled)": 150_000, "batch, 1 thread": CPP_TICKS_PER_SECOND,
+           "batch, all threads": CPP_TICKS_PER_SECOND, "env between decisions (compiled)": 100_000}  # fmt: skip
+
+
+def rows_of(ticks: int) -> dict[str, tuple[Callable[[], int], int]]:
+    """Each row's measured function and its number of runs (0: every run; the Python reference: one)."""
+    cores = os.cpu_count() or 1
+    n = 2 * cores
+    return {
+        "one match (compiled)": (one_match(ticks), 0),
+        "batch, 1 thread": (batch(ticks // n, n, 1), 0),
+        "batch, all threads": (batch(ticks // n, n, cores), 0),
+        "env between decisions (compiled)": (env_rate("compiled", ticks // 4), 0),
+        "one match (Python reference)": (python_match(ticks // 50), 1),
+        "env between decisions (Python reference)": (env_rate("python", ticks // 100), 1),
+    }
+
+
+def measure(ticks: int, repeats: int) -> dict[str, list[tuple[float, float]]]:
+    """(wall, CPU-per-core) ticks/s of every row, every run measuring each row once in turn.  The
+    CPU rate is ticks over the process's CPU seconds (all threads): the rate per busy core."""
+    rows = rows_of(ticks)
+    out: dict[str, list[tuple[float, float]]] = {k: [] for k in rows}
+    for r in range(repeats):
+        for name, (fn, runs) in rows.items():
+            if runs and r >= runs:
+                continue
+            out[name].append(timed(fn, 1))
+    numba.set_num_threads(os.cpu_count() or 1)
+    return out
+
+
+def speed_table(rates: dict[str, list[tuple[float, float]]]) -> Table:
+    cores = os.cpu_count() or 1
+    t = Table("soccer", "Simple Soccer: ticks per second",
+              ("what", "ticks/s wall (best)", "ticks/s per core, CPU (best)", "× the book's C++ per core (runs)",
+               "target (per core)", "verdict"))  # fmt: skip
+    for name, vals in rates.items():
+        wall, cpu = max(v[0] for v in vals), max(v[1] for v in vals)
+        label = name if name != "batch, all threads" else f"batch, {cores} threads ({2 * cores} matches)"
+        target = TARGETS.get(name)
+        cpus = [v[1] for v in vals]
+        t.add(label, wall, cpu, ratio_range([c / CPP_TICKS_PER_SECOND for c in cpus]),
+              f"{target:,}" if target else "", verdict(cpus, target) if target else "")  # fmt: skip
+    t.notes.append(f"The book's chapter-4 C++ (g++ -O2, headless) runs about {CPP_TICKS_PER_SECOND:,} ticks/s on one "
+                   "core of this machine (SOCCER_FACTS §3).  Scripted red against scripted blue; the env answers "
+                   "each of red's decisions with the default's 4-action choice.")  # fmt: skip
+    return t
+
+
+def soak_table(total: int, learned: dict[str, Any]) -> Table:
+    t0 = time.perf_counter()
+    s = soak(total, seeds=20, learned=learned)
+    t = Table("soccer-soak", "Simple Soccer: the long soak", ("red's policy", "ticks", "matches", "freezes",
+              "longest without a kick (ticks)", "goals red : blue"))  # fmt: skip
+    for name, r in s["by_policy"].items():
+        t.add(name, f"{r['ticks']:,}", r["matches"], r["freezes"], r["longest_without_kick"],
+              f"{r['goals_home']} : {r['goals_away']}")  # fmt: skip
+    t.add("**all**", f"{s['ticks']:,}", s["matches"], s["freezes"], s["longest_without_kick"],
+          f"{s['goals_home']} : {s['goals_away']}")  # fmt: skip
+    t.notes.append(f"A freeze is {STALL_TICKS} ticks of open play without a kick.  Blue is the scripted team; 20 "
+                   f"seeds per policy; {time.perf_counter() - t0:.0f} s.  The learned tables are greedy tables of "
+                   "the package's QLearning after a short run through SimpleSoccerEnv (seeds 0–1), at ε 0 and 0.1.")
+    return t
+
+
+def tables(quick: bool = False, ticks: int = 1_000_000, repeats: int = 3, soak_ticks: int = 10_000_000) -> list[Table]:
+    if quick:
+        ticks, repeats, soak_ticks = 100_000, 1, 100_000
+    out = [speed_table(measure(ticks, repeats))]
+    if soak_ticks:
+        out.append(soak_table(soak_ticks, learned_soak_policies(goals=15 if quick else 100, seeds=(0, 1))))
+    return out
+
+
 def main() -> None:
-    ap = argparse.ArgumentParser()
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=1_000_000)
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--soak", type=int, default=0, help="also soak this many ticks and count freezes")
-    ap.add_argument("--json", default="", help="write the rows to this file")
+    ap.add_argument("--soak", type=int, default=10_000_000, help="soak this many ticks and count freezes (0: none)")
+    ap.add_argument("--quick", action="store_true")
     a = ap.parse_args()
-    cores = os.cpu_count() or 1
-    print(f"machine: {platform.processor() or platform.machine()}, {cores} cores, numba {numba.__version__}; "
-          f"load average {os.getloadavg()[0]:.1f}")  # fmt: skip
-    n = 2 * cores
-    rows = {
-        "one match (compiled)": timed(one_match(a.ticks), a.repeats),
-        "batch, 1 thread": timed(batch(a.ticks // n, n, 1), a.repeats),
-        f"batch, {cores} threads (aggregate)": timed(batch(a.ticks // n, n, cores), a.repeats),
-        "env between decisions (compiled)": timed(env_rate("compiled", a.ticks // 4), a.repeats),
-        "one match (Python reference)": timed(python_match(a.ticks // 50), 1),
-        "env between decisions (Python reference)": timed(env_rate("python", a.ticks // 100), 1),
-    }
-    numba.set_num_threads(cores)
-    print(f"{'row':<44}{'ticks/s wall':>14}{'ticks/s CPU':>14}{'× C++ (CPU)':>13}")
-    for name, (wall, cpu) in rows.items():
-        per_core = cpu if "aggregate" not in name else wall / cores
-        print(f"{name:<44}{wall:>14,.0f}{cpu:>14,.0f}{per_core / CPP_TICKS_PER_SECOND:>13.2f}")
-    agg = rows[f"batch, {cores} threads (aggregate)"][0]
-    print(f"batch per core (aggregate wall / {cores}): {agg / cores:,.0f} ticks/s")
-    out = {k: {"wall": w, "cpu": c} for k, (w, c) in rows.items()}
-    if a.soak:
-        t = time.perf_counter()
-        s = soak(a.soak, seeds=20)
-        s["seconds"] = time.perf_counter() - t
-        print(f"soak: {s['ticks']:,} ticks, {s['matches']} matches, {s['freezes']} freezes, longest stretch "
-              f"without a kick {s['longest_without_kick']} ticks, {s['seconds']:.0f} s")  # fmt: skip
-        for name, r in s["by_policy"].items():
-            print(f"  {name:<16} {r['ticks']:>11,} ticks  freezes {r['freezes']}  longest {r['longest_without_kick']}"
-                  f"  goals {r['goals_home']}:{r['goals_away']}")  # fmt: skip
-        out["soak"] = s
-    if a.json:
-        with open(a.json, "w") as f:
-            json.dump(out, f, indent=1)
+    print_tables(tables(quick=a.quick, ticks=a.ticks, repeats=a.repeats, soak_ticks=a.soak))
 
 
 if __name__ == "__main__":

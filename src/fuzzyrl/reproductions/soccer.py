@@ -158,6 +158,20 @@ class LearnerMatch:
         return np.argmax(np.asarray(self.agent.q_table), axis=1)
 
 
+def learned_soak_policies(goals: int = 100, seeds: tuple[int, ...] = (0, 1)) -> dict[str, dp.TablePolicy]:
+    """Greedy tables of short Q-learning runs (4 and 128 actions, ``goals`` goals per seed), at
+    ε = 0 and 0.1, named for :func:`fuzzyrl.envs.soccer.soak.soak`'s ``learned`` policies."""
+    out: dict[str, dp.TablePolicy] = {}
+    for actions in (4, 128):
+        for seed in seeds:
+            m = LearnerMatch(actions, seed)
+            play(m, goals)
+            for eps in (0.0, 0.1):
+                out[f"learned{actions}_s{seed}_eps{eps:g}"] = dp.table_policy(m.greedy_table(), epsilon=eps,
+                                                                             actions=actions)  # fmt: skip
+    return out
+
+
 def play(match: ScriptedMatch | LearnerMatch, goals: int) -> str:
     """Play ``match`` to ``goals`` goals; '' or why it stopped early."""
     while len(match.scorers) < goals:

@@ -16,6 +16,7 @@ from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import SoccerGame
 from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.envs.soccer.soak import soak, soak_policies
+from fuzzyrl.reproductions.soccer import learned_soak_policies
 
 FIXTURES = Path(__file__).parent / "fixtures"
 # (file, red's handler when it froze): the 4-action learner of seed 3 after 468 goals (tick
@@ -64,10 +65,10 @@ def test_chasers_holding_each_other_off_come_loose(engine: type, fixture: str, p
     match.set_state(state)
     assert match.rest_ticks >= match.params.loose_ball_ticks  # loose already: control gone, keepers not counted
     assert 0 < _first_kick(match, 60) <= 60
-    if engine is SoccerGame:  # the cause, separation: restart the rest count and it holds them off again
-        match.set_state(state)
+    if engine is SoccerGame:  # the cause, separation: restart the rest count and it holds them off a second
+        match.set_state(state)  # again (from these states they come loose after 82 and 193 ticks without the rule)
         match.rest_ticks = 0
-        assert _first_kick(match, match.params.loose_ball_ticks - 2) == -1
+        assert _first_kick(match, 58) == -1
 
 
 def test_the_loose_ball_rule_clears_control_and_lets_field_players_chase() -> None:
@@ -108,7 +109,9 @@ def test_soak_counts_policies_and_stalls_at_small_size() -> None:
 
 @pytest.mark.slow
 def test_long_soak_has_no_freeze() -> None:
-    """≥ 5 M ticks over many seeds with default, random and learned-table policies (compiled)."""
-    out = soak(total_ticks=5_000_000, seeds=20)
-    assert out["ticks"] >= 5_000_000
+    """≥ 5 M ticks over many seeds with default, random, fixed-table and learned-table policies
+    (greedy tables of short Q-learning runs, 4 and 128 actions, ε 0 and 0.1; compiled)."""
+    learned = learned_soak_policies(goals=50, seeds=(0, 1))
+    out = soak(total_ticks=5_000_000, seeds=20, learned=learned)
+    assert out["ticks"] >= 5_000_000 and set(learned) <= set(out["by_policy"])
     assert out["freezes"] == 0, out
