@@ -111,6 +111,39 @@ def test_soccer_window_shows_every_tick(pygame: Any, monkeypatch: pytest.MonkeyP
     env.close()
 
 
+def test_soccer_parallel_env_shows_every_tick_in_a_window(pygame: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    from fuzzyrl.envs.soccer import parallel_env
+
+    human = parallel_env(render_mode="human", red=[1, 2], blue=[3], max_episode_ticks=150)
+    twin = parallel_env(render_mode="rgb_array", red=[1, 2], blue=[3], max_episode_ticks=150)
+    human.metadata = {**human.metadata, "render_fps": FAST}
+    shown: list[int] = []
+    real_show = Window.show
+
+    def counting_show(self: Window, frame: np.ndarray, fps: float | None = None, caption: str | None = None) -> None:
+        shown.append(human.game.tick_count)
+        real_show(self, frame, fps, caption)
+
+    monkeypatch.setattr(Window, "show", counting_show)
+    human.reset(seed=4)
+    twin.reset(seed=4)
+    assert human.render() is None and np.array_equal(window_pixels(pygame), enlarged(twin.render()))
+    for _ in range(20):
+        actions = {a: 0 for a in human.agents}
+        human.step(actions)
+        twin.step(actions)
+        assert np.array_equal(window_pixels(pygame), enlarged(twin.render()))
+        if not human.agents:
+            break
+    assert human.game.tick_count > 0 and shown == sorted(shown)
+    assert sorted(set(shown)) == list(range(1, human.game.tick_count + 1))
+    assert pygame.display.get_caption()[0] == "SimpleSoccerParallelEnv"
+    human.close()
+    assert pygame.display.get_surface() is None
+    with pytest.raises(ConfigError, match="render_mode"):
+        parallel_env(render_mode="window")
+
+
 def test_closing_the_window_by_hand_stops_the_showing(pygame: Any) -> None:
     env = make("fuzzyrl/CliffWorld-v0", "human")
     env.reset(seed=0)

@@ -112,11 +112,17 @@ class Window:
         self._screen = self._size = None
 
 
-class WindowedEnv(gymnasium.Env[ObsT, ActT], Generic[ObsT, ActT]):
-    """A Gymnasium env whose ``rgb_array`` pictures can also be shown in a window; see the
-    module docstring."""
+class HumanWindow:
+    """``render_mode="human"`` for any env class with ``render_mode``, ``metadata`` and a
+    ``render()`` that passes its picture to :meth:`present` (Gymnasium's :class:`WindowedEnv`,
+    PettingZoo's parallel soccer env); see the module docstring."""
 
+    render_mode: str | None
+    metadata: dict[str, Any]
     _window: Window | None = None
+
+    def render(self) -> Any:  # pragma: no cover - each env draws its own picture
+        raise NotImplementedError
 
     def present(self, frame: np.ndarray) -> np.ndarray | None:
         """What ``render()`` returns for the picture ``frame``: the frame itself, or ``None``
@@ -133,8 +139,16 @@ class WindowedEnv(gymnasium.Env[ObsT, ActT], Generic[ObsT, ActT]):
         if self.render_mode == "human":
             self.render()
 
-    def close(self) -> None:
+    def close_window(self) -> None:
         if self._window is not None:
             self._window.close()
             self._window = None
+
+
+class WindowedEnv(HumanWindow, gymnasium.Env[ObsT, ActT], Generic[ObsT, ActT]):
+    """A Gymnasium env whose ``rgb_array`` pictures can also be shown in a window; see the
+    module docstring."""
+
+    def close(self) -> None:
+        self.close_window()
         super().close()

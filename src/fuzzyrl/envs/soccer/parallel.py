@@ -9,11 +9,13 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from fuzzyrl._validation import check_choice
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.env import Match, check_engine, learner_players, new_match
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, TEAM_SIZE, Handler, team_of
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
+from fuzzyrl.envs.window import HumanWindow
 from fuzzyrl.errors import ConfigError
 
 TEAM_NAMES = ("red", "blue")
@@ -23,7 +25,7 @@ def agent_name(player: int) -> str:
     return f"{TEAM_NAMES[team_of(player)]}_{player % TEAM_SIZE}"
 
 
-class SimpleSoccerParallelEnv(ParallelEnv):
+class SimpleSoccerParallelEnv(HumanWindow, ParallelEnv):
     """Simple Soccer with one agent per learning field player (names ``red_1`` … ``blue_4``).
 
     Observations (NumPy integers), actions and rewards are those of
@@ -34,9 +36,12 @@ class SimpleSoccerParallelEnv(ParallelEnv):
     are ignored (``info["deciding"]`` says who decides).  Rewards: +1 to an agent when its team
     scores, −1 when it concedes.  The episode ends for every agent when a team with learners scores; truncation after
     ``max_episode_ticks`` ticks.  ``reset()`` without a seed continues the match.
+    ``render_mode="human"`` shows every tick in a pygame window (the ``render`` extra), as
+    :class:`~fuzzyrl.envs.soccer.env.SimpleSoccerEnv` does.
     """
 
-    metadata = {"render_modes": ["rgb_array", "ansi"], "name": "simple_soccer_v0", "render_fps": TICKS_PER_SECOND}
+    metadata = {"render_modes": ["rgb_array", "ansi", "human"], "name": "simple_soccer_v0",
+                "render_fps": TICKS_PER_SECOND}  # fmt: skip
 
     def __init__(
         self, render_mode: str | None = None, red: str | int | list[int] | None = "team",
@@ -45,7 +50,10 @@ class SimpleSoccerParallelEnv(ParallelEnv):
     ) -> None:  # fmt: skip
         if actions not in (128, 4):
             raise ConfigError(f"SimpleSoccerParallelEnv: actions={actions!r}; choose 128 or 4")
-        check_engine(engine, None, "SimpleSoccerParallelEnv")
+        where = "SimpleSoccerParallelEnv"
+        check_engine(engine, None, where)
+        if render_mode is not None:
+            check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]), where=where)
         self.engine = engine
         players = (learner_players(0, red) if red is not None else []) + (
             learner_players(1, blue) if blue is not None else []
@@ -102,6 +110,7 @@ class SimpleSoccerParallelEnv(ParallelEnv):
         self.agents = list(self.possible_agents)
         self._episode_start = self.game.tick_count
         self._advance()
+        self.render_if_human()  # a decision can change the picture without a tick
         return self._observe()
 
     def _advance(self) -> tuple[list[int], bool]:
@@ -112,7 +121,10 @@ class SimpleSoccerParallelEnv(ParallelEnv):
             left = self.max_episode_ticks - (g.tick_count - self._episode_start)
             if left <= 0:
                 return goals, True
-            _, scored = g.run_until(left, stop_on_goal=True)
+            human = self.render_mode == "human"
+            _, scored = g.run_until(1 if human else left, stop_on_goal=True)
+            if human:  # the window shows every tick
+                self.render()
             if scored >= 0:
                 goals.append(scored)
                 if scored in self.learning_teams:
@@ -138,19 +150,20 @@ class SimpleSoccerParallelEnv(ParallelEnv):
         truncs = {a: truncated and not done for a in self.agents}
         if done or truncated:
             self.agents = []
+        self.render_if_human()
         return obs, rewards, terms, truncs, infos
 
     def render(self) -> Any:
         if self.game is None:
             return None
-        if self.render_mode == "rgb_array":
-            return render_rgb(self.game)  # type: ignore[arg-type]
+        if self.render_mode in ("rgb_array", "human"):
+            return self.present(render_rgb(self.game))  # type: ignore[arg-type]
         if self.render_mode == "ansi":
             return render_ansi(self.game)  # type: ignore[arg-type]
         return None
 
     def close(self) -> None:
-        pass
+        self.close_window()
 
 
 def parallel_env(**kwargs: Any) -> SimpleSoccerParallelEnv:
