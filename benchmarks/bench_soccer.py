@@ -31,7 +31,7 @@ from typing import Any
 
 import numba
 import numpy as np
-from common import Table, print_tables, ratio_range, verdict
+from common import Table, load, print_tables, ratio_range, verdict
 
 from fuzzyrl.envs.soccer import CompiledMatch, SimpleSoccerEnv, SoccerGame, simulate_batch
 from fuzzyrl.envs.soccer.codes import STALL_TICKS
@@ -173,7 +173,10 @@ def soak_table(total: int, learned: dict[str, Any]) -> Table:
 def tables(quick: bool = False, ticks: int = 1_000_000, repeats: int = 3, soak_ticks: int = 10_000_000) -> list[Table]:
     if quick:
         ticks, repeats, soak_ticks = 100_000, 1, 100_000
+    before, when = load(), time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     out = [speed_table(measure(ticks, repeats))]
+    out[0].notes.append(f"Measured {when}, {repeats} runs of {ticks:,} ticks per row (the Python rows: one run of "
+                        f"1/50 and 1/100 of that); load average {before} before, {load()} after.")  # fmt: skip
     if soak_ticks:
         out.append(soak_table(soak_ticks, learned_soak_policies(goals=15 if quick else 100, seeds=(0, 1))))
     return out

@@ -71,6 +71,25 @@ def test_chasers_holding_each_other_off_come_loose(engine: type, fixture: str, p
         assert _first_kick(match, 58) == -1
 
 
+@pytest.mark.parametrize("engine", [SoccerGame, CompiledMatch])
+def test_a_ball_nobody_goes_for_comes_loose_before_a_stall(engine: type) -> None:
+    """The book's own freeze, found by the soak (learned 128-action table, ε 0.1, seed 10013, tick
+    37,361): a long kick rolls to the corner beside blue's goal, outside the keeper's intercept
+    range; red is "in control" through a far player, the keeper counts as blue's closest, so
+    nobody goes for it.  Counting only a ball at rest, the rule fired 2 s after it stopped and the
+    kick came 605 ticks after the last one; counting a ball left alone too, it comes at 540."""
+    state = json.loads((FIXTURES / "freeze_unchased_ball_learned128_seed10013.json").read_text())
+    match = engine(np.random.default_rng(1), SoccerParams(), [None] * 10)
+    match.set_state(state)
+    since = int(match.ticks_since_kick)
+    assert since == 240 and match.ball_vel.any()  # still rolling, nobody after it
+    first = _first_kick(match, STALL_TICKS)
+    assert 0 < first and since + first < STALL_TICKS, first
+    stuck = engine(np.random.default_rng(1), SoccerParams(loose_ball_seconds=1e6), [None] * 10)
+    stuck.set_state(state)
+    assert _first_kick(stuck, 3 * STALL_TICKS) == -1  # without the rule: frozen for good
+
+
 def test_the_loose_ball_rule_clears_control_and_lets_field_players_chase() -> None:
     state = json.loads((FIXTURES / "freeze_learner4_seed3.json").read_text())
     g = SoccerGame(np.random.default_rng(1))

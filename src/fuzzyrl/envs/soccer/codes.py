@@ -24,6 +24,8 @@ STATE_NAMES = {
     TEND_GOAL: "TendGoal", KEEPER_RETURN_HOME: "ReturnHome", INTERCEPT_BALL: "InterceptBall",
     PUT_BALL_BACK: "PutBallBackInPlay",
 }  # fmt: skip
+# the states of a player going for the ball (the loose-ball rule counts the ticks without one)
+GOING_FOR_BALL = (CHASE_BALL, KICK_BALL, DRIBBLE, RECEIVE_BALL, INTERCEPT_BALL, PUT_BALL_BACK)
 # team states
 DEFENDING, ATTACKING, PREPARE_FOR_KICK_OFF = range(3)
 TEAM_STATE_NAMES = ("Defending", "Attacking", "PrepareForKickOff")

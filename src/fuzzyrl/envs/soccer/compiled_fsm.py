@@ -917,8 +917,20 @@ def team_execute(S: S_, t: int) -> None:
 
 
 @J
+def left_alone(S: S_) -> bool:
+    """Nobody is going for the ball (no player in a state of ``GOING_FOR_BALL``)."""
+    for i in range(S.state.shape[0]):
+        s = S.state[i]
+        if (s == CHASE_BALL or s == KICK_BALL or s == DRIBBLE or s == RECEIVE_BALL or s == INTERCEPT_BALL
+                or s == PUT_BALL_BACK):  # fmt: skip
+            return False
+    return True
+
+
+@J
 def loose_ball(S: S_) -> bool:
-    if S.g[G_GAME_ON] != 0 and S.g[G_KEEPER_HAS_BALL] == 0 and S.ball_vel[0] == 0.0 and S.ball_vel[1] == 0.0:
+    at_rest = S.ball_vel[0] == 0.0 and S.ball_vel[1] == 0.0
+    if S.g[G_GAME_ON] != 0 and S.g[G_KEEPER_HAS_BALL] == 0 and (at_rest or left_alone(S)):
         S.g[G_REST] += 1
     else:
         S.g[G_REST] = 0

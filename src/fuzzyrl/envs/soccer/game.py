@@ -56,6 +56,7 @@ from fuzzyrl.envs.soccer.codes import (
     CHASE_BALL,
     DEFENDING,
     DRIBBLE,
+    GOING_FOR_BALL,
     HOME_REGIONS,
     INTERCEPT_BALL,
     KEEPER,
@@ -194,7 +195,7 @@ class SoccerGame:
         self.keeper_has_ball = False
         self.keeper_hold_since = 0
         self.kickoff_since = 0
-        self.rest_ticks = 0  # open-play ticks the ball has been at rest
+        self.rest_ticks = 0  # open-play ticks the ball has been at rest or left alone
         self.last_kicker = -1
         self.ticks_since_kick = 0  # open-play ticks since the last kick
         self.longest_without_kick = 0
@@ -888,10 +889,12 @@ class SoccerGame:
             self.flush()
 
     def _loose_ball(self) -> bool:
-        """The loose-ball rule (ours): after ``loose_ball_seconds`` of a ball at rest in open play
-        neither team is in control, the keepers stop counting as closest to it and separation is
-        off, until it moves."""
-        if self.game_on and not self.keeper_has_ball and self.ball_vel[0] == 0.0 and self.ball_vel[1] == 0.0:
+        """The loose-ball rule (ours): after ``loose_ball_seconds`` of open play with the ball at
+        rest or nobody going for it, neither team is in control, the keepers stop counting as
+        closest to it and separation is off, until it moves with someone after it."""
+        at_rest = self.ball_vel[0] == 0.0 and self.ball_vel[1] == 0.0
+        left_alone = not any(int(s) in GOING_FOR_BALL for s in self.state)
+        if self.game_on and not self.keeper_has_ball and (at_rest or left_alone):
             self.rest_ticks += 1
         else:
             self.rest_ticks = 0
