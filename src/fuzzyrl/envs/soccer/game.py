@@ -18,12 +18,14 @@ Where the book is silent or defective, our choices (all documented in docs/SOCCE
 
 * can-shoot samples its five targets across the goal mouth (the book's code writes the
   random coordinate into the wrong axis);
-* a ball at rest in open play for ``loose_ball_seconds`` belongs to nobody: both teams lose
-  control, the keepers no longer count as the player closest to it, so field players go for
-  it, and nobody keeps apart from the others (separation off) until it moves (the book froze
+* a ball at rest in open play, or that nobody goes for, for ``loose_ball_seconds`` belongs to
+  nobody: both teams lose control, the keepers no longer count as the player closest to it, so
+  field players go for it, and nobody keeps apart from the others (separation off) until it
+  moves with someone after it (the book froze
   with a ball just outside a keeper's intercept range; ours with a team "in control" through a
-  far player whose closest team-mate only asked for passes, and with two or three chasers
-  holding each other off a ball between them);
+  far player whose closest team-mate only asked for passes, with two or three chasers
+  holding each other off a ball between them, and with the book's own case, a ball rolling to
+  rest outside the keeper's range while the keeper counts as his team's closest);
 * no decisions before the kick-off: while the game is off, field players' messages other than
   GoHome (and the keeper's ReceiveBall) are dropped, and PrepareForKickOff re-sends GoHome
   every 5 s to anyone not on the way home;

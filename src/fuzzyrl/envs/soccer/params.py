@@ -98,8 +98,8 @@ class SoccerParams:
     arrive_tweaker: float = 0.3
     keeper_max_hold_seconds: float = 5.0  # ours: anti-stall, the keeper clears after 5 s
     pitch_margin: float = 0.0  # ours: how far outside the playing area a player may go
-    loose_ball_seconds: float = 2.0  # ours: anti-stall, a ball at rest this long belongs to nobody (a kick-off
-    # ball is first kicked 69–81 ticks after the game goes on: the rule never touches a kick-off)
+    loose_ball_seconds: float = 2.0  # ours: anti-stall, a ball at rest (or that nobody goes for) this long
+    # belongs to nobody (a kick-off ball is first kicked 69–81 ticks after the game goes on: 2 s never touch it)
     # the book's behaviours (module docstring); defaults are the book's
     keeper_window_y: bool = True
     keeper_separation: bool = True
