@@ -16,6 +16,7 @@ from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import SoccerGame
 from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.envs.soccer.soak import soak, soak_policies
+from fuzzyrl.reproductions.soccer import learned_soak_policies
 
 FIXTURES = Path(__file__).parent / "fixtures"
 # (file, red's handler when it froze): the 4-action learner of seed 3 after 468 goals (tick
@@ -64,10 +65,29 @@ def test_chasers_holding_each_other_off_come_loose(engine: type, fixture: str, p
     match.set_state(state)
     assert match.rest_ticks >= match.params.loose_ball_ticks  # loose already: control gone, keepers not counted
     assert 0 < _first_kick(match, 60) <= 60
-    if engine is SoccerGame:  # the cause, separation: restart the rest count and it holds them off again
-        match.set_state(state)
+    if engine is SoccerGame:  # the cause, separation: restart the rest count and it holds them off a second
+        match.set_state(state)  # again (from these states they come loose after 82 and 193 ticks without the rule)
         match.rest_ticks = 0
-        assert _first_kick(match, match.params.loose_ball_ticks - 2) == -1
+        assert _first_kick(match, 58) == -1
+
+
+@pytest.mark.parametrize("engine", [SoccerGame, CompiledMatch])
+def test_a_ball_nobody_goes_for_comes_loose_before_a_stall(engine: type) -> None:
+    """The book's own freeze, found by the soak (learned 128-action table, ε 0.1, seed 10013, tick
+    37,361): a long kick rolls to the corner beside blue's goal, outside the keeper's intercept
+    range; red is "in control" through a far player, the keeper counts as blue's closest, so
+    nobody goes for it.  Counting only a ball at rest, the rule fired 2 s after it stopped and the
+    kick came 605 ticks after the last one; counting a ball left alone too, it comes at 540."""
+    state = json.loads((FIXTURES / "freeze_unchased_ball_learned128_seed10013.json").read_text())
+    match = engine(np.random.default_rng(1), SoccerParams(), [None] * 10)
+    match.set_state(state)
+    since = int(match.ticks_since_kick)
+    assert since == 240 and match.ball_vel.any()  # still rolling, nobody after it
+    first = _first_kick(match, STALL_TICKS)
+    assert 0 < first and since + first < STALL_TICKS, first
+    stuck = engine(np.random.default_rng(1), SoccerParams(loose_ball_seconds=1e6), [None] * 10)
+    stuck.set_state(state)
+    assert _first_kick(stuck, 3 * STALL_TICKS) == -1  # without the rule: frozen for good
 
 
 def test_the_loose_ball_rule_clears_control_and_lets_field_players_chase() -> None:
@@ -108,7 +128,9 @@ def test_soak_counts_policies_and_stalls_at_small_size() -> None:
 
 @pytest.mark.slow
 def test_long_soak_has_no_freeze() -> None:
-    """≥ 5 M ticks over many seeds with default, random and learned-table policies (compiled)."""
-    out = soak(total_ticks=5_000_000, seeds=20)
-    assert out["ticks"] >= 5_000_000
+    """≥ 5 M ticks over many seeds with default, random, fixed-table and learned-table policies
+    (greedy tables of short Q-learning runs, 4 and 128 actions, ε 0 and 0.1; compiled)."""
+    learned = learned_soak_policies(goals=50, seeds=(0, 1))
+    out = soak(total_ticks=5_000_000, seeds=20, learned=learned)
+    assert out["ticks"] >= 5_000_000 and set(learned) <= set(out["by_policy"])
     assert out["freezes"] == 0, out

@@ -18,12 +18,14 @@ Where the book is silent or defective, our choices (all documented in docs/SOCCE
 
 * can-shoot samples its five targets across the goal mouth (the book's code writes the
   random coordinate into the wrong axis);
-* a ball at rest in open play for ``loose_ball_seconds`` belongs to nobody: both teams lose
-  control, the keepers no longer count as the player closest to it, so field players go for
-  it, and nobody keeps apart from the others (separation off) until it moves (the book froze
+* a ball at rest in open play, or that nobody goes for, for ``loose_ball_seconds`` belongs to
+  nobody: both teams lose control, the keepers no longer count as the player closest to it, so
+  field players go for it, and nobody keeps apart from the others (separation off) until it
+  moves with someone after it (the book froze
   with a ball just outside a keeper's intercept range; ours with a team "in control" through a
-  far player whose closest team-mate only asked for passes, and with two or three chasers
-  holding each other off a ball between them);
+  far player whose closest team-mate only asked for passes, with two or three chasers
+  holding each other off a ball between them, and with the book's own case, a ball rolling to
+  rest outside the keeper's range while the keeper counts as his team's closest);
 * no decisions before the kick-off: while the game is off, field players' messages other than
   GoHome (and the keeper's ReceiveBall) are dropped, and PrepareForKickOff re-sends GoHome
   every 5 s to anyone not on the way home;
@@ -56,6 +58,7 @@ from fuzzyrl.envs.soccer.codes import (
     CHASE_BALL,
     DEFENDING,
     DRIBBLE,
+    GOING_FOR_BALL,
     HOME_REGIONS,
     INTERCEPT_BALL,
     KEEPER,
@@ -194,7 +197,7 @@ class SoccerGame:
         self.keeper_has_ball = False
         self.keeper_hold_since = 0
         self.kickoff_since = 0
-        self.rest_ticks = 0  # open-play ticks the ball has been at rest
+        self.rest_ticks = 0  # open-play ticks the ball has been at rest or left alone
         self.last_kicker = -1
         self.ticks_since_kick = 0  # open-play ticks since the last kick
         self.longest_without_kick = 0
@@ -888,10 +891,12 @@ class SoccerGame:
             self.flush()
 
     def _loose_ball(self) -> bool:
-        """The loose-ball rule (ours): after ``loose_ball_seconds`` of a ball at rest in open play
-        neither team is in control, the keepers stop counting as closest to it and separation is
-        off, until it moves."""
-        if self.game_on and not self.keeper_has_ball and self.ball_vel[0] == 0.0 and self.ball_vel[1] == 0.0:
+        """The loose-ball rule (ours): after ``loose_ball_seconds`` of open play with the ball at
+        rest or nobody going for it, neither team is in control, the keepers stop counting as
+        closest to it and separation is off, until it moves with someone after it."""
+        at_rest = self.ball_vel[0] == 0.0 and self.ball_vel[1] == 0.0
+        left_alone = not any(int(s) in GOING_FOR_BALL for s in self.state)
+        if self.game_on and not self.keeper_has_ball and (at_rest or left_alone):
             self.rest_ticks += 1
         else:
             self.rest_ticks = 0
