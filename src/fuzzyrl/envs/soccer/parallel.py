@@ -9,7 +9,6 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from fuzzyrl._validation import check_choice
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.env import Match, check_engine, learner_players, new_match
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, TEAM_SIZE, Handler, team_of
@@ -17,6 +16,7 @@ from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
 from fuzzyrl.envs.window import HumanWindow
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.validation import check_choice
 
 TEAM_NAMES = ("red", "blue")
 
