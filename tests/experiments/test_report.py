@@ -95,3 +95,15 @@ def test_comparison_kind_is_checked():
     assert Comparison("q", 1, 1, True).kind == "claim"
     with pytest.raises(ConfigError, match="kind 'proof'"):
         Comparison("q", 1, 1, True, kind="proof")  # type: ignore[arg-type]
+
+
+def test_progress_labels_are_data_not_format_strings(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    # a label holding a dict's braces and markup brackets once crashed `reproduce gridworld`
+    # (KeyError "'noise'") whenever the bars were shown, i.e. without --quiet
+    from fuzzyrl.reproductions.base import ReproContext
+
+    ctx = ReproContext("grid[1]", tmp_path, quiet=False)
+    label = "runs of 1e+07 steps ({'noise': 0.3, 'restarts': True}) [bold]"
+    assert list(ctx.track([1, 2, 3], label)) == [1, 2, 3]
+    shown = "".join(capsys.readouterr())
+    assert "{'noise': 0.3, 'restarts': True}" in shown and "[bold]" in shown and "grid[1]" in shown

@@ -103,13 +103,16 @@ class ReproContext:
         if self.quiet:
             yield from items
             return
+        from rich.markup import escape
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
+        # the label is data (it may hold braces or brackets, e.g. a dict of parameters): it goes
+        # in as the task's description, never into the column's format string or markup
         with Progress(
-            TextColumn(f"[bold]{self.name}[/bold] {label}"), BarColumn(), MofNCompleteColumn(),
-            TimeRemainingColumn(), transient=False,
+            TextColumn(f"[bold]{escape(self.name)}[/bold] {{task.description}}"), BarColumn(),
+            MofNCompleteColumn(), TimeRemainingColumn(), transient=False,
         ) as bar:  # fmt: skip
-            task = bar.add_task(label, total=len(items))
+            task = bar.add_task(escape(label), total=len(items))
             for it in items:
                 yield it
                 bar.advance(task)
