@@ -107,3 +107,12 @@ def test_progress_labels_are_data_not_format_strings(tmp_path, capsys) -> None: 
     assert list(ctx.track([1, 2, 3], label)) == [1, 2, 3]
     shown = "".join(capsys.readouterr())
     assert "{'noise': 0.3, 'restarts': True}" in shown and "[bold]" in shown and "grid[1]" in shown
+
+
+def test_the_run_progress_bar_shows_a_label_with_braces(capsys) -> None:  # type: ignore[no-untyped-def]
+    from fuzzyrl.experiments import experiment
+
+    with experiment._Bar(10, "sweep {alpha}[0.5]", quiet=False) as bar:
+        bar.advance("seed-0", 10)
+    shown = "".join(capsys.readouterr())
+    assert "sweep {alpha}[0.5]" in shown

@@ -304,7 +304,7 @@ class _Bar:
             )
 
             self._progress = Progress(
-                TextColumn(f"[bold]{self.label}[/bold]"),
+                TextColumn("[bold]{task.description}[/bold]"),  # the label is data, not a format
                 BarColumn(),
                 MofNCompleteColumn(),
                 TaskProgressColumn(),
@@ -315,8 +315,10 @@ class _Bar:
                 transient=False,
             )
             self._progress.__enter__()
+            from rich.markup import escape
+
             self._task = self._progress.add_task(
-                "steps", total=self.total, completed=self.completed, rate=""
+                escape(self.label), total=self.total, completed=self.completed, rate=""
             )
             self._t0 = time.perf_counter()
             self._done = 0
