@@ -185,7 +185,8 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         self.render_if_human()
         return self._obs(), {"target": self.target, "grabbed": -1}
 
-    def _apply_options(self, opts: dict[str, Any], where: str = "AliasingWorld.reset") -> None:
+    def _apply_options(self, opts: dict[str, Any], where: str = "AliasingWorld.reset",
+                       agent_on_object: bool = False) -> None:  # fmt: skip
         """Place the agent, the objects and the light (all checked before any is set).  The
         objects need cells of their own; the agent may stand on an object only in a saved state
         (``set_state``): play puts it there before a grab, a reset never does."""
@@ -200,7 +201,7 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         target = self.target
         if "target" in opts:
             target = v.check_int("target", opts["target"], 0, self.n_objects - 1, where=where)
-        if where == "AliasingWorld.reset" and agent in objects:
+        if not agent_on_object and agent in objects:
             raise ConfigError(f"{where}: agent {agent} and objects {objects} share a cell")
         self.agent, self.objects, self.target = agent, objects, target
 
@@ -227,7 +228,7 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
     def set_state(self, state: dict[str, Any]) -> None:
         try:
             world = {"agent": state["agent"], "objects": state["objects"], "target": state["target"]}
-            self._apply_options(world, where="AliasingWorld.set_state")
+            self._apply_options(world, where="AliasingWorld.set_state", agent_on_object=True)
         except (KeyError, TypeError) as exc:
             raise ConfigError(f"AliasingWorld.set_state: {state!r} is not a world state ({exc})") from None
 
