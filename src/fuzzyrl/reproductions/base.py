@@ -9,12 +9,15 @@ runner (:func:`run_reproduction`) times it and writes ``runs/NAME/results.json``
 * ``"reproduction"``: name, title, the study (its key in :data:`fuzzyrl.studies.STUDIES`, its
   citation and source document), budget (quick/full), fuzzyrl version, elapsed seconds,
   figures and curves written;
-* ``"paper_vs_fuzzyrl"``: rows ``{quantity, paper, fuzzyrl, agrees, note, kind}``.
+* ``"paper_vs_fuzzyrl"``: rows ``{quantity, paper, fuzzyrl, agrees, note, kind, outcome,
+  test, n, margin, estimate}``.
 
 Each row has a *kind*: ``"claim"`` (a statement of the paper that our run could refute),
 ``"sanity"`` (true by construction of the set-up, e.g. a fixed sensor that cannot see the
 object) or ``"demo"`` (shows a behaviour, no verdict on the paper).  Only claims are counted
-as agreeing or disagreeing with the paper; the report lists the others apart.
+as agreeing, disagreeing or inconclusive; the report lists the others apart.  A row's
+*verdict* (:class:`fuzzyrl.reproductions.verdicts.Verdict`) names its outcome, the test that
+decided it, the sample sizes, the margin and the estimate.
 
 Quick budgets are the default; ``full=True`` uses the papers' budgets.
 """
@@ -23,7 +26,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -31,6 +34,7 @@ import numpy as np
 
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments import store
+from fuzzyrl.reproductions.verdicts import Verdict
 from fuzzyrl.studies import get_study
 
 ComparisonKind = Literal["claim", "sanity", "demo"]
@@ -43,20 +47,58 @@ class Comparison:
 
     ``kind`` says what the verdict means: ``"claim"`` tests a statement of the paper and can
     fail; ``"sanity"`` holds by construction of our set-up; ``"demo"`` shows a behaviour.
+    ``verdict`` (keyword) is the row's test and outcome; ``agrees`` is then derived from it
+    (agrees → True, disagrees → False, inconclusive → None).  Rows built with ``agrees`` alone
+    and no verdict are read as before (True / False / None, with no test named).
     """
 
     quantity: str
     paper: Any
     fuzzyrl: Any
-    agrees: bool | None
+    agrees: bool | None = None
     note: str = ""
     kind: ComparisonKind = "claim"
+    verdict: Verdict | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in COMPARISON_KINDS:
             raise ConfigError(
                 f"comparison {self.quantity!r}: kind {self.kind!r} is not one of {', '.join(COMPARISON_KINDS)}"
             )
+        if self.verdict is not None:
+            derived = self.verdict.agrees
+            if self.agrees is not None and self.agrees != derived:
+                raise ConfigError(
+                    f"comparison {self.quantity!r}: agrees={self.agrees!r} contradicts its verdict "
+                    f"{self.verdict.outcome!r}; give the verdict alone"
+                )
+            object.__setattr__(self, "agrees", derived)
+
+    @property
+    def outcome(self) -> str:
+        """The verdict's outcome (agrees, disagrees, inconclusive); "" for a row without one."""
+        if self.verdict is not None:
+            return self.verdict.outcome
+        return {True: "agrees", False: "disagrees", None: ""}[self.agrees]
+
+    def to_json(self) -> dict[str, Any]:
+        """The results.json row: the comparison and its verdict's fields (the verdict's note
+        follows the row's)."""
+        v = self.verdict
+        note = "; ".join(t for t in (self.note, v.note if v else "") if t)
+        return {
+            "quantity": self.quantity,
+            "paper": self.paper,
+            "fuzzyrl": self.fuzzyrl,
+            "agrees": self.agrees,
+            "note": note,
+            "kind": self.kind,
+            "outcome": self.outcome,
+            "test": v.test if v else "",
+            "n": v.n if v else "",
+            "margin": v.margin if v else "",
+            "estimate": v.estimate if v else "",
+        }
 
 
 @dataclass
@@ -189,7 +231,7 @@ def run_registered(
             "curves": ctx.curves,
             "notes": findings.notes,
         },
-        "paper_vs_fuzzyrl": [asdict(c) for c in findings.comparisons],
+        "paper_vs_fuzzyrl": [c.to_json() for c in findings.comparisons],
     }
     store.write_json(out_dir / "results.json", result)
     return result
