@@ -55,16 +55,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _print_table(res: dict) -> None:
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     meta = res["reproduction"]
     table = Table(title=f"{meta['name']}: {meta['title']} ({meta['elapsed_seconds']:.1f} s)")
-    for col in ("quantity", "paper", "fuzzyrl", "agrees", "kind"):
+    from fuzzyrl.experiments.report import row_outcome
+
+    for col in ("quantity", "paper", "fuzzyrl", "outcome", "kind", "test, n", "estimate"):
         table.add_column(col)
     for row in res["paper_vs_fuzzyrl"]:
-        agrees = {True: "yes", False: "NO", None: "n/a"}[row["agrees"]]
         kind = str(row.get("kind", "claim"))
-        table.add_row(str(row["quantity"]), str(row["paper"]), str(row["fuzzyrl"]), agrees, kind)
+        test = ", ".join(str(row[k]) for k in ("test", "n") if row.get(k))
+        cells = (row["quantity"], row["paper"], row["fuzzyrl"], row_outcome(row) or "n/a", kind, test)
+        table.add_row(*(escape(str(c)) for c in (*cells, row.get("estimate", ""))))
     Console().print(table)
 
 

@@ -66,12 +66,14 @@ def test_report_groups_by_source_and_links_figures(tmp_path: Path):
     assert parser.h2 == 2  # two source documents
     assert parser.imgs == ["../cliff/curve.png"]
     assert (index.parent / parser.imgs[0]).resolve().is_file()
-    assert "Costello" in text and "1 agree, 1 disagree, 1 without a verdict" in text
+    assert "Costello" in text and "1 agree, 1 disagree, 0 inconclusive, 1 without a verdict" in text
+    assert "all at the quick budget" in text and "paper vs fuzzyrl, quick budget" in text
     assert "a &lt;note&gt;" in text  # escaped
     md = write_results_md(results, tmp_path / "docs" / "RESULTS.md", runs_root=runs)
     body = md.read_text()
     assert body.count("\n## ") == 2 and "![curve.png](../runs/cliff/curve.png)" in body
-    assert "return \\| late" in body and "| yes |" in body and "| no |" in body
+    assert "return \\| late" in body and "| agrees |" in body and "| disagrees |" in body
+    assert "Paper vs fuzzyrl (quick budget):" in body
 
 
 def test_tally_counts_claims_only_and_kinds_apart():
@@ -83,7 +85,34 @@ def test_tally_counts_claims_only_and_kinds_apart():
         {"quantity": "q3", "paper": 1, "fuzzyrl": 2, "agrees": False, "note": "", "kind": "claim"},
         {"quantity": "q4", "paper": 1, "fuzzyrl": 1, "agrees": None, "note": "", "kind": "demo"},
     ]
-    assert tally([r]) == {"agree": 1, "disagree": 1, "open": 0, "sanity": 1, "demo": 1}
+    assert tally([r]) == {"agree": 1, "disagree": 1, "inconclusive": 0, "open": 0, "sanity": 1, "demo": 1}
+
+
+def test_rows_with_verdicts_show_their_test_and_count_three_outcomes(tmp_path: Path):
+    from fuzzyrl.experiments.report import tally
+    from fuzzyrl.reproductions import verdicts
+    from fuzzyrl.reproductions.base import Comparison
+
+    r = _result("a", "s", None, [])
+    r["reproduction"]["budget"] = "full"
+    rows = [
+        Comparison("faster", 1, 2, verdict=verdicts.direction([3, 4, 5, 6, 7], [0, 1, 0, 1, 0])),
+        Comparison("similar", 1, 2, verdict=verdicts.equivalence([1.0, 1.2, 0.8], 1.0, 0.01)),
+        Comparison("rate", 1, 2, verdict=verdicts.proportion(1, 30, 0.5), note="own note"),
+        Comparison("built in", 1, 1, kind="sanity", verdict=verdicts.check(True, "identity")),
+    ]
+    r["paper_vs_fuzzyrl"] = [c.to_json() for c in rows]
+    assert tally([r]) == {"agree": 1, "disagree": 1, "inconclusive": 1, "open": 0, "sanity": 1, "demo": 0}
+    body = write_results_md([r], tmp_path / "RESULTS.md").read_text()
+    assert "1 agree, 1 disagree, 1 inconclusive." in body and "all at the full budget" in body
+    line = next(x for x in body.splitlines() if x.startswith("| faster "))
+    assert "| agrees | claim | one-sided Mann–Whitney U" in line and "| 5 vs 5 seeds |" in line
+    line = next(x for x in body.splitlines() if x.startswith("| similar "))
+    assert "| inconclusive |" in line and "| ±0.01 |" in line and "ours − target" in line
+    line = next(x for x in body.splitlines() if x.startswith("| rate "))
+    assert "| disagrees |" in line and "own note; the rate is shown" in line
+    html_text = write_report([r], tmp_path).read_text()
+    assert "<th>margin</th>" in html_text and 'class="open">inconclusive' in html_text
 
 
 def test_comparison_kind_is_checked():

@@ -54,8 +54,23 @@ def group_by_study(results: Sequence[dict[str, Any]]) -> list[tuple[str, list[di
     return [(k, sorted(groups[k], key=lambda r: str(_meta(r).get("name", "")))) for k in order]
 
 
-def _verdict(agrees: Any) -> str:
-    return "yes" if agrees is True else "no" if agrees is False else "–"
+def row_outcome(row: dict[str, Any]) -> str:
+    """A row's outcome: ``agrees``, ``disagrees`` or ``inconclusive`` (its ``"outcome"``; for
+    rows written before outcomes existed, read from ``"agrees"``), ``""`` without a verdict."""
+    outcome = row.get("outcome")
+    if outcome in ("agrees", "disagrees", "inconclusive"):
+        return str(outcome)
+    agrees = row.get("agrees")
+    return "agrees" if agrees is True else "disagrees" if agrees is False else ""
+
+
+def _verdict(row: dict[str, Any]) -> str:
+    return row_outcome(row) or "–"
+
+
+_CSS_CLASS = {"agrees": "yes", "disagrees": "no", "inconclusive": "open"}
+#: the verdict's columns of a row, after quantity, paper, fuzzyrl
+_TEST_FIELDS = ("test", "n", "margin", "estimate")
 
 
 def _value(v: Any) -> str:
@@ -77,30 +92,46 @@ def row_kind(row: dict[str, Any]) -> str:
 
 
 def tally(results: Sequence[dict[str, Any]]) -> dict[str, int]:
-    """How many *claim* rows agree, disagree, or have no verdict; ``sanity`` and ``demo``
-    rows are counted apart (they hold by construction or only show a behaviour)."""
-    out = {"agree": 0, "disagree": 0, "open": 0, "sanity": 0, "demo": 0}
+    """How many *claim* rows agree, disagree or are inconclusive (``"open"``: rows without a
+    verdict, written before verdicts existed); ``sanity`` and ``demo`` rows are counted apart
+    (they hold by construction or only show a behaviour)."""
+    out = {"agree": 0, "disagree": 0, "inconclusive": 0, "open": 0, "sanity": 0, "demo": 0}
     for r in results:
         for row in r.get("paper_vs_fuzzyrl", []):
             kind = row_kind(row)
             if kind != "claim":
                 out[kind if kind in out else "demo"] += 1
                 continue
-            out[
-                "agree"
-                if row.get("agrees") is True
-                else "disagree"
-                if row.get("agrees") is False
-                else "open"
-            ] += 1
+            outcome = row_outcome(row)
+            out[{"agrees": "agree", "disagrees": "disagree", "inconclusive": "inconclusive"}.get(outcome, "open")] += 1
     return out
+
+
+def tally_text(t: dict[str, int]) -> str:
+    """The three counts over claims, then the rows counted apart."""
+    open_rows = f", {t['open']} without a verdict" if t.get("open") else ""
+    return (
+        f"claims of the papers: {t['agree']} agree, {t['disagree']} disagree, "
+        f"{t['inconclusive']} inconclusive{open_rows}"
+    )
+
+
+def budgets_of(results: Sequence[dict[str, Any]]) -> str:
+    """Which budgets the results used ("quick", "full", or both with their counts)."""
+    counts: dict[str, int] = {}
+    for r in results:
+        b = str(_meta(r).get("budget", "?"))
+        counts[b] = counts.get(b, 0) + 1
+    if len(counts) == 1:
+        return f"all at the {next(iter(counts))} budget"
+    return ", ".join(f"{n} at the {b} budget" for b, n in sorted(counts.items()))
 
 
 _CSS = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:.6em 0}
 td,th{border:1px solid #ccc;padding:.25em .6em;text-align:left}
-th{background:#f3f3f3}.yes{color:#176f2c}.no{color:#b00020}figure{display:inline-block;margin:.4em}
+th{background:#f3f3f3}.yes{color:#176f2c}.no{color:#b00020}.open{color:#8a6d00}figure{display:inline-block;margin:.4em}
 img{max-width:520px;border:1px solid #ddd}.meta{color:#666;font-size:.9em}code{background:#f6f6f6}
 """
 
@@ -127,16 +158,18 @@ def _html_section(r: dict[str, Any], report_dir: Path, out_root: Path) -> list[s
     rows = r.get("paper_vs_fuzzyrl", [])
     if rows:
         out.append(
-            "<table><tr><th>quantity</th><th>paper</th><th>fuzzyrl</th><th>agrees</th><th>kind</th>"
-            "<th>note</th></tr>"
+            f"<table><caption>paper vs fuzzyrl, {e(str(m.get('budget', '?')))} budget</caption>"
+            "<tr><th>quantity</th><th>paper</th><th>fuzzyrl</th><th>outcome</th><th>kind</th>"
+            "<th>test</th><th>n</th><th>margin</th><th>estimate</th><th>note</th></tr>"
         )
         for row in rows:
-            v = _verdict(row.get("agrees"))
+            v = _verdict(row)
+            tests = "".join(f"<td>{e(str(row.get(k, '')))}</td>" for k in _TEST_FIELDS)
             out.append(
                 f"<tr><td>{e(str(row.get('quantity', '')))}</td>"
                 f"<td>{e(_value(row.get('paper')))}</td>"
-                f'<td>{e(_value(row.get("fuzzyrl")))}</td><td class="{v}">{v}</td>'
-                f"<td>{e(row_kind(row))}</td><td>{e(str(row.get('note', '')))}</td></tr>"
+                f'<td>{e(_value(row.get("fuzzyrl")))}</td><td class="{_CSS_CLASS.get(v, "")}">{v}</td>'
+                f"<td>{e(row_kind(row))}</td>{tests}<td>{e(str(row.get('note', '')))}</td></tr>"
             )
         out.append("</table>")
     metrics = metrics_of(r)
@@ -161,9 +194,8 @@ def write_report(results: list[dict[str, Any]], out_root: Path) -> Path:
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>fuzzyrl: paper vs fuzzyrl</title>",
         f"<style>{_CSS}</style></head><body><h1>fuzzyrl reproductions: paper vs fuzzyrl</h1>",
-        f"<p class='meta'>{len(results)} reproduction(s); claims of the papers: {t['agree']} agree, "
-        f"{t['disagree']} disagree, {t['open']} without a verdict; apart from these, "
-        f"{t['sanity']} sanity check(s) and {t['demo']} demonstration(s). "
+        f"<p class='meta'>{len(results)} reproduction(s), {e(budgets_of(results))}; {e(tally_text(t))}; "
+        f"apart from these, {t['sanity']} sanity check(s) and {t['demo']} demonstration(s). "
         f"Generated {e(time.strftime('%Y-%m-%d %H:%M'))}.</p>",
     ]
     groups = group_by_study(results)
@@ -200,10 +232,14 @@ def write_results_md(
         "Generated by `fuzzyrl reproduce all` from each reproduction's `runs/NAME/results.json`; "
         "do not edit by hand.",
         "",
-        f"{len(results)} reproduction(s); claims of the papers: {t['agree']} agree, "
-        f"{t['disagree']} disagree, {t['open']} without a verdict. Counted apart: "
+        f"{len(results)} reproduction(s), {budgets_of(results)}; {tally_text(t)}. Counted apart: "
         f"{t['sanity']} sanity check(s) (true by construction of our set-up) and "
         f"{t['demo']} demonstration(s).",
+        "",
+        "A claim *agrees* when its test shows it, *disagrees* when the test shows the opposite or "
+        "the effect absent within the stated margin, and is *inconclusive* when neither is shown "
+        "at the budget run (the note then says how many seeds would be needed). Each row names its "
+        "test, the sample sizes (n) and the margin.",
         "",
     ]
     for key, rs in group_by_study(results):
@@ -235,14 +271,20 @@ def write_results_md(
                 lines.append("")
             rows = r.get("paper_vs_fuzzyrl", [])
             if rows:
-                lines += ["| quantity | paper | fuzzyrl | agrees | kind | note |", "|---|---|---|---|---|---|"]
+                lines += [
+                    f"Paper vs fuzzyrl ({m.get('budget', '?')} budget):",
+                    "",
+                    "| quantity | paper | fuzzyrl | outcome | kind | test | n | margin | estimate | note |",
+                    "|---|---|---|---|---|---|---|---|---|---|",
+                ]
                 for row in rows:
                     cells = [
                         row.get("quantity"),
                         row.get("paper"),
                         row.get("fuzzyrl"),
-                        _verdict(row.get("agrees")),
+                        _verdict(row),
                         row_kind(row),
+                        *(row.get(k, "") for k in _TEST_FIELDS),
                         row.get("note", ""),
                     ]
                     lines.append("| " + " | ".join(_md_cell(c) for c in cells) + " |")
