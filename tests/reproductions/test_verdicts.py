@@ -175,6 +175,14 @@ def test_proportion_reaches_every_outcome() -> None:
         v.proportion(31, 30, 0.5)
 
 
+def test_all_of_needs_every_case() -> None:
+    yes, no, maybe = v.check(True, "t", "1"), v.check(False, "t", "2"), v.inconclusive("t", "3", note="why")
+    assert v.all_of({"a": yes, "b": yes}).outcome == "agrees"
+    assert v.all_of({"a": yes, "b": maybe}).outcome == "inconclusive"
+    both = v.all_of({"a": maybe, "b": no})
+    assert both.outcome == "disagrees" and both.n == "a: 3; b: 2" and both.note == "a: why"
+
+
 def test_check_is_pass_or_fail() -> None:
     assert v.check(True, "identity").outcome == "agrees"
     assert v.check(False, "identity").outcome == "disagrees"

@@ -24,6 +24,7 @@ from fuzzyrl.agents.value_iteration import value_iteration
 from fuzzyrl.envs.grid.cliff import CliffWorld
 from fuzzyrl.envs.registration import make
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
 from fuzzyrl.reproductions.intervals import fraction_interval, interval_text, mean_interval, median_interval
 
@@ -35,6 +36,10 @@ THESIS_GAMMAS = {"thesis_learner": 0.9, "thesis_learner_gamma_1": 1.0}
 THESIS_EPISODES = 50_000
 THESIS_CHECK_EVERY = 1_000
 THESIS_REPORTED = (1_000, 10_000, 50_000)
+#: "stays optimal": optimal at every checkpoint of the last 10⁴ episodes
+THESIS_STAYS_FROM = 40_000
+#: how precisely a level can be read off Fig. 6.4 (gridlines every 25)
+FIG_READING_MARGIN = 5.0
 
 
 def classify_path(path: list[int]) -> str:
@@ -67,7 +72,7 @@ def thesis_learner_run(
     world = CliffWorld()
     agent = QLearning(make(ENV_ID), alpha="1/n", gamma=gamma, exploration=EpsilonGreedy(EPSILON), seed=seed)
     optimal: dict[int, bool] = {}
-    first: int | None = None
+    first: int | None = None  # the first checkpoint from which every later one is optimal
     for done in range(THESIS_CHECK_EVERY, episodes + 1, THESIS_CHECK_EVERY):
         agent.learn(None, total_episodes=THESIS_CHECK_EVERY)
         ok = is_optimal_path(world.greedy_path(agent.q_table))
@@ -84,6 +89,8 @@ def _thesis_learner(ctx: ReproContext, seeds: list[int], metrics: dict[str, Any]
             str(e): fraction_interval(sum(r[0][e] for r in runs), len(runs)) for e in THESIS_REPORTED
         }
         metrics[f"{key}_first_lasting_optimal_episode"] = median_interval([r[1] for r in runs])
+        stays = sum(r[1] is not None and r[1] <= THESIS_STAYS_FROM for r in runs)
+        metrics[f"{key}_stays_optimal_last_10000"] = fraction_interval(stays, len(runs))
         metrics[f"{key}_start_value_error_at_end"] = mean_interval([r[2] for r in runs])
 
 
@@ -123,18 +130,21 @@ def run(ctx: ReproContext) -> Findings:
     for label in ("sarsa", "qlearning"):
         metrics[f"{label}_return_400_500_per_run"] = mean_interval(curves[label][:, 400:500].mean(axis=1))
     _thesis_learner(ctx, seeds_for(ctx.budget(10, 30)), metrics)
-    s, q = metrics["sarsa_return_400_500"], metrics["qlearning_return_400_500"]
     sarsa_path, q_path = metrics["sarsa_greedy_path"], metrics["qlearning_greedy_path"]
     ci = {k: interval_text(metrics[f"{k}_return_400_500_per_run"], "{:.1f}") for k in ("sarsa", "qlearning")}
+    per_run = {k: curves[k][:, 400:500].mean(axis=1) for k in ("sarsa", "qlearning")}
+    n_safe, n_edge = paths["sarsa"].count("safe"), paths["qlearning"].count("cliff_edge")
+    reading = f"the figure read to ±{FIG_READING_MARGIN:g} (gridlines every 25); Fig. 6.4 is a single smoothed run"
     comparisons = [
         Comparison("Sarsa return per episode, episodes 400–499 (α = 0.5)", "≈ −25 (Fig. 6.4)", ci["sarsa"],
-                   -30 <= s <= -20),
+                   verdict=verdicts.single_run(-25.0, per_run["sarsa"], FIG_READING_MARGIN), note=reading),
         Comparison("Q-learning return per episode, episodes 400–499 (α = 0.5)", "≈ −50 (Fig. 6.4)", ci["qlearning"],
-                   -60 <= q <= -40),
-        Comparison("Sarsa greedy path after 500 episodes (α = 0.5)", "safe", sarsa_path, sarsa_path == "safe"),
-        Comparison("Q-learning greedy path after 500 episodes (α = 0.5, S&B's learner)", "cliff edge (optimal)",
-                   f"{q_path} ({metrics['qlearning_greedy_path_fractions'].get('cliff_edge', 0):.0%} of runs)",
-                   q_path == "cliff_edge"),
+                   verdict=verdicts.single_run(-50.0, per_run["qlearning"], FIG_READING_MARGIN), note=reading),
+        Comparison("Sarsa greedy path after 500 episodes (α = 0.5): most runs take the safe path", "safe",
+                   f"{sarsa_path} ({n_safe} of {n_runs} runs)", verdict=verdicts.proportion(n_safe, n_runs, 0.5)),
+        Comparison("Q-learning greedy path after 500 episodes (α = 0.5, S&B's learner): most runs take the cliff edge",
+                   "cliff edge (optimal)", f"{q_path} ({n_edge} of {n_runs} runs)",
+                   verdict=verdicts.proportion(n_edge, n_runs, 0.5)),
         *_thesis_rows(metrics),
     ]  # fmt: skip
     thesis = metrics["thesis_learner_optimal_path_runs"]
@@ -156,17 +166,34 @@ def run(ctx: ReproContext) -> Findings:
 
 
 def _thesis_rows(m: dict[str, Any]) -> list[Comparison]:
+    """The thesis shows one run: "a run shows the optimal path after 5×10⁴ episodes" is read as
+    "most runs do" (a proportion against one half), and "fully converged" as "most runs stay
+    optimal over the last 10⁴ episodes"; the γ = 1 variant is a demo (the thesis's γ is not
+    stated)."""
     rows = []
     for key, gamma in THESIS_GAMMAS.items():
         runs = m[f"{key}_optimal_path_runs"]
         txt = "; ".join(f"{e:.0e} episodes: {runs[str(e)]['k']} of {runs[str(e)]['n']}" for e in THESIS_REPORTED)
         first = m[f"{key}_first_lasting_optimal_episode"]
-        at_end = runs[str(THESIS_EPISODES)]
-        claim = gamma == THESIS_GAMMAS["thesis_learner"]
+        at_end, stays = runs[str(THESIS_EPISODES)], m[f"{key}_stays_optimal_last_10000"]
+        if gamma != THESIS_GAMMAS["thesis_learner"]:
+            rows.append(Comparison(
+                f"thesis learner (α = 1/n, ε = 0.1, γ = {gamma:g}) shows the optimal path after 5×10⁴ episodes",
+                "not run (γ not stated)", f"runs with the optimal greedy path — {txt}; staying optimal over the last "
+                f"10⁴ episodes {stays['k']} of {stays['n']}", kind="demo",
+                note="γ = 1 variant: the thesis's γ for CliffWorld is not stated",
+            ))  # fmt: skip
+            continue
         rows.append(Comparison(
-            f"thesis learner (α = 1/n, ε = 0.1, γ = {gamma:g}) shows the optimal path after 5×10⁴ episodes (Fig. 4)",
-            "fully converged optimal path", f"runs with the optimal greedy path — {txt}; first lasting: median "
-            f"{interval_text(first, '{:.0f}')} episodes", at_end["fraction"] > 0.5 if claim else None,
-            "" if claim else "γ = 1 variant: the thesis's γ for CliffWorld is not stated",
+            f"thesis learner (α = 1/n, ε = 0.1, γ = {gamma:g}) shows the optimal path after 5×10⁴ episodes (Fig. 4): "
+            "most runs do", "optimal path (one run shown)", f"runs with the optimal greedy path — {txt}",
+            verdict=verdicts.proportion(at_end["k"], at_end["n"], 0.5),
+            note="the thesis shows one run; the claim read as 'a typical run shows it'",
+        ))  # fmt: skip
+        rows.append(Comparison(
+            f"thesis learner (γ = {gamma:g}) has converged by 5×10⁴ episodes: most runs stay optimal over the last "
+            "10⁴ episodes (every 10³)", "fully converged optimal path", f"{stays['k']} of {stays['n']} runs; first "
+            f"lasting checkpoint: median {interval_text(first, '{:.0f}')} episodes",
+            verdict=verdicts.proportion(stays["k"], stays["n"], 0.5),
         ))  # fmt: skip
     return rows

@@ -6,11 +6,13 @@ every step on a shortest path).  We train Q-learning under both schemes on the s
 and follow, as training goes on, the fraction of free cells whose greedy move lies on a
 shortest path to D (1.0: the greedy policy is optimal from everywhere).
 
-The survey's worked example "divides the received reinforcement by 2" at each step back
-(½, ¼, ⅛): γ = 0.5, the document's set-up, run for both schemes.  Both schemes are also run
-at one common γ = 0.9, and immediate reinforcement with γ = 0 (a purely associative
-learner, as in §4.1–4.2) as a labelled variant; comparing that with delayed at γ = 0.9
-mixes two changes.  α = 0.5, ε = 0.1 and Q₀ = 0 are ours (the survey gives none).
+The survey's two schemes are the claim's pair: its immediate reinforcement rewards each move
+on its own (γ = 0, a purely associative learner as in §4.1–4.2), and its delayed example
+"divides the received reinforcement by 2" at each step back (½, ¼, ⅛): γ = 0.5.  The other
+pairs are shown as demonstrations: both schemes at γ = 0.5, both at one common γ = 0.9, and
+immediate at γ = 0 against delayed at γ = 0.9.  α = 0.5, ε = 0.1 and Q₀ = 0 are ours (the
+survey gives none).  "Faster" is the one-sided Mann–Whitney U test on each run's area under
+the fraction-optimal curve.
 """
 
 from __future__ import annotations
@@ -22,8 +24,9 @@ import numpy as np
 from fuzzyrl.agents import EpsilonGreedy, QLearning
 from fuzzyrl.envs.grid.maze import MazeWorld
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
-from fuzzyrl.reproductions.intervals import interval_text, mean_interval
+from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci, mean_interval
 from fuzzyrl.reproductions.pictures import policy_figure
 
 ALPHA, GAMMA, EPSILON = 0.5, 0.9, 0.1
@@ -115,23 +118,23 @@ def run(ctx: ReproContext) -> Findings:
         ctx.figure_path("policies.png"),
     )
     comparisons = [
-        _faster("immediate vs delayed at the survey's γ = 0.5 (value halved at each step back)", curves,
-                "immediate_gamma_0_5", "delayed_gamma_0_5", metrics),
-        _faster("immediate vs delayed at one common γ = 0.9", curves, "immediate", "delayed", metrics),
-        Comparison(
-            "variant: immediate with γ = 0 vs delayed with γ = 0.9 (two changes at once)", "not a like-for-like test",
-            f"{interval_text(metrics['immediate_gamma0_mean_fraction_optimal_per_run'], '{:.3f}')} vs "
-            f"{interval_text(metrics['delayed_mean_fraction_optimal_per_run'], '{:.3f}')}", None, kind="demo",
-        ),
+        _faster("the survey's schemes: immediate (γ = 0) vs delayed (value halved at each step back, γ = 0.5)",
+                curves, "immediate_gamma0", "delayed_gamma_0_5", metrics),
+        _faster("variant: immediate vs delayed, both at γ = 0.5", curves, "immediate_gamma_0_5", "delayed_gamma_0_5",
+                metrics, kind="demo"),
+        _faster("variant: immediate vs delayed at one common γ = 0.9 (not the survey's γ)", curves, "immediate",
+                "delayed", metrics, kind="demo"),
+        _faster("variant: immediate with γ = 0 vs delayed with γ = 0.9", curves, "immediate_gamma0", "delayed",
+                metrics, kind="demo"),
         Comparison(
             "training steps until the mean greedy policy is 90% optimal", "not given",
-            ", ".join(f"{k}: {learned[k]}" for k, _, _ in CONFIGS), None,
+            ", ".join(f"{k}: {learned[k]}" for k, _, _ in CONFIGS), kind="demo",
         ),
     ]  # fmt: skip
     notes = (
         "The survey gives no numbers for this example; the comparison is qualitative. 'Faster' is judged on the "
         "fraction of cells with a shortest-path greedy move averaged over training (the area under the curve), "
-        "per run; the verdict needs the 95% interval of the paired difference (same seeds) above 0. With immediate "
+        "per run, with the one-sided Mann–Whitney U test (α = 0.05) over runs. With immediate "
         "reinforcement every shortest-path move earns 1 whatever γ, so Q(s, a) = 1 + γ V(s') for them and γ V(s') "
         "for the others: the gap is 1 everywhere, but the values themselves climb to 1/(1 − γ) (2 at γ = 0.5, 10 at "
         "γ = 0.9), and while they climb, differences of γ V(s') between neighbours swamp a gap of 1 when γ is "
@@ -143,14 +146,18 @@ def run(ctx: ReproContext) -> Findings:
     return Findings(metrics, comparisons, notes)
 
 
-def _faster(quantity: str, curves: dict[str, np.ndarray], fast: str, slow: str, m: dict[str, Any]) -> Comparison:
-    """'``fast`` learns shortest paths faster than ``slow``', on the per-run area under the curve."""
-    diff = mean_interval(curves[fast].mean(axis=1) - curves[slow].mean(axis=1))
-    lo = diff["ci95"][0]
-    m[f"{fast}_minus_{slow}_mean_fraction_optimal"] = diff
+def _faster(
+    quantity: str, curves: dict[str, np.ndarray], fast: str, slow: str, m: dict[str, Any], kind: str = "claim"
+) -> Comparison:
+    """'``fast`` learns shortest paths faster than ``slow``', on the per-run area under the curve
+    (one-sided Mann–Whitney U over runs)."""
+    a, b = curves[fast].mean(axis=1), curves[slow].mean(axis=1)
+    verdict = verdicts.direction(a, b, unit="runs")
+    m[f"{fast}_vs_{slow}_verdict"] = verdict.to_json()
     return Comparison(
-        quantity, "immediate learns faster (qualitative, §2)",
-        f"mean fraction of optimal cells over training {m[f'{fast}_mean_fraction_optimal']:.3f} vs "
-        f"{m[f'{slow}_mean_fraction_optimal']:.3f}; paired difference {interval_text(diff, '{:.3f}')}",
-        lo is not None and lo > 0,
+        quantity, "immediate learns faster (qualitative, §2)" if kind == "claim" else "not the survey's pair",
+        f"mean fraction of optimal cells over training {fmt_ci(mean_ci(a), 3)} vs {fmt_ci(mean_ci(b), 3)} "
+        "(mean [95% bootstrap interval] over runs)",
+        kind=kind,  # type: ignore[arg-type]
+        verdict=verdict,
     )

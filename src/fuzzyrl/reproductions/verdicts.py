@@ -842,3 +842,26 @@ def check(passed: bool, test: str, n: str = "", estimate: str = "") -> Verdict:
 def inconclusive(test: str, n: str = "", margin: str = "", estimate: str = "", note: str = "") -> Verdict:
     """A row whose test could not be decided at this budget (say why in ``note``)."""
     return Verdict("inconclusive", test, n, margin, estimate, note)
+
+
+def all_of(parts: dict[str, Verdict]) -> Verdict:
+    """One verdict for a claim made for several cases (worlds, arms, …): agrees when every
+    case agrees, disagrees when any case disagrees, inconclusive otherwise.  The fields list
+    the cases ("two_arm: …; ten_arm: …"); the test is the first case's (they share one)."""
+    if not parts:
+        raise ConfigError("all_of: no verdicts given")
+    outcomes = [v.outcome for v in parts.values()]
+    outcome: Outcome = (
+        "disagrees" if "disagrees" in outcomes else "agrees" if all(o == "agrees" for o in outcomes) else "inconclusive"
+    )
+    first = next(iter(parts.values()))
+
+    def join(field: str) -> str:
+        values = {k: getattr(v, field) for k, v in parts.items()}
+        if len(set(values.values())) == 1:
+            return next(iter(values.values()))
+        return "; ".join(f"{k}: {x}" for k, x in values.items() if x)
+
+    notes = "; ".join(f"{k}: {v.note}" for k, v in parts.items() if v.note)
+    test = first.test if len({v.test for v in parts.values()}) == 1 else join("test")
+    return Verdict(outcome, f"{test} (each case)", join("n"), join("margin"), join("estimate"), notes)
