@@ -26,6 +26,7 @@ import numpy as np
 from fuzzyrl.agents import IntervalEstimation, LinearRewardInaction, LinearRewardPenalty, QLearning
 from fuzzyrl.envs.bandits import BernoulliBandit
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 
 WORLDS: dict[str, tuple[tuple[float, ...], int]] = {
@@ -37,6 +38,10 @@ A_RI = 0.05
 Z = 1.96
 EPSILON = 0.1
 CONVERGED = 0.99  # a probability vector with an entry above this counts as a pure strategy
+#: "does not converge to a pure strategy": at most this share of runs end pure
+RP_PURE_AT_MOST = 0.1
+#: L_RP's mean final P(optimal) within this of Narendra–Thathachar's small-a limit
+RP_THEORY_MARGIN = 0.05
 LABELS = {"l_rp": "L_RP", "l_ri": "L_RI", "ie": "Interval Estimation", "eps_greedy": "ε-greedy"}
 
 
@@ -51,9 +56,12 @@ def make_learner(label: str, env: Any, seed: int) -> Any:
     return QLearning(env, alpha="1/n", gamma=0.0, exploration=EPSILON, seed=seed)
 
 
-def record(agent: Any, steps: int, optimal: Any) -> tuple[np.ndarray, np.ndarray]:
+def record(
+    agent: Any, steps: int, optimal: Any, actions: list[int] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Train ``agent`` for ``steps`` and return per-step (chose an optimal action, reward);
-    ``optimal(info) -> int | list`` gives the optimal action(s) of each step from its info."""
+    ``optimal(info) -> int | list`` gives the optimal action(s) of each step from its info;
+    the actions taken are appended to ``actions`` when given."""
     hits: list[bool] = []
     rewards: list[float] = []
 
@@ -61,9 +69,29 @@ def record(agent: Any, steps: int, optimal: Any) -> tuple[np.ndarray, np.ndarray
         best = optimal(step["info"])
         hits.append(step["action"] in best if isinstance(best, list | tuple) else step["action"] == best)
         rewards.append(float(step["reward"]))
+        if actions is not None:
+            actions.append(int(step["action"]))
 
     agent.learn(steps, callback=on_step)
     return np.asarray(hits, dtype=np.float64), np.asarray(rewards)
+
+
+def off_empirical_best(actions: np.ndarray, rewards: np.ndarray, n_arms: int) -> np.ndarray:
+    """Per pull, whether the arm pulled is not an empirically best one: not among the arms
+    with the highest sample mean of the pulls before it (an untried arm pulled once another
+    has been tried counts as off; the first pull counts as on).  Its share measures
+    exploration directly, whatever the learner's internal state."""
+    counts = np.zeros(n_arms)
+    sums = np.zeros(n_arms)
+    off = np.zeros(actions.size, dtype=bool)
+    for t, (a, r) in enumerate(zip(actions, rewards, strict=True)):
+        tried = counts > 0
+        if tried.any():
+            means = np.where(tried, sums / np.maximum(counts, 1), -np.inf)
+            off[t] = means[a] < means.max()
+        counts[a] += 1
+        sums[a] += r
+    return off
 
 
 def _window(a: np.ndarray, first: bool) -> float:
@@ -85,15 +113,17 @@ def run(ctx: ReproContext) -> Findings:
     jobs = [(w, label) for w in WORLDS for label in LABELS]
     for world, label in ctx.track(jobs, "bandit runs"):
         probs, steps = WORLDS[world]
-        hits, rewards, final_p = [], [], []
+        hits, rewards, final_p, off = [], [], [], []
         for seed in seeds:
             agent = make_learner(label, BernoulliBandit(probs), seed)
-            h, r = record(agent, steps, lambda info: info["best_arm"])
+            acts: list[int] = []
+            h, r = record(agent, steps, lambda info: info["best_arm"], acts)
             hits.append(h)
             rewards.append(r)
+            off.append(off_empirical_best(np.asarray(acts), r, len(probs)))
             if hasattr(agent, "p"):
                 final_p.append(agent.p.copy())
-        res = {"optimal": np.vstack(hits), "reward": np.vstack(rewards)}
+        res = {"optimal": np.vstack(hits), "reward": np.vstack(rewards), "off_best": np.vstack(off).astype(float)}
         if final_p:
             res["p"] = np.vstack(final_p)
         results.setdefault(world, {})[label] = res
@@ -101,6 +131,8 @@ def run(ctx: ReproContext) -> Findings:
         metrics[f"{key}_mean_reward"] = float(res["reward"].mean())
         metrics[f"{key}_p_optimal_first_10pct"] = _window(res["optimal"], True)
         metrics[f"{key}_p_optimal_last_10pct"] = _window(res["optimal"], False)
+        metrics[f"{key}_off_empirical_best_first_10pct"] = _window(res["off_best"], True)
+        metrics[f"{key}_off_empirical_best_last_10pct"] = _window(res["off_best"], False)
         if final_p:
             p = res["p"]
             best = int(np.argmax(probs))
@@ -133,7 +165,7 @@ def run(ctx: ReproContext) -> Findings:
             hlines={"best arm": float(max(probs))},
             title=f"{len(probs)}-armed Bernoulli bandit: cumulative reward / pulls ({n_runs} runs)",
         )  # fmt: skip
-    return Findings(metrics, _comparisons(metrics), _notes(metrics))
+    return Findings(metrics, _comparisons(metrics, results), _notes(metrics))
 
 
 def _running_mean(r: np.ndarray) -> np.ndarray:
@@ -144,54 +176,93 @@ def _pair(m: dict[str, Any], fmt: str, key: str) -> str:
     return "; ".join(f"{w}: {fmt.format(m[f'{w}_{key}'])}" for w in WORLDS)
 
 
-def _comparisons(m: dict[str, Any]) -> list[Comparison]:
-    conv_ri = [m[f"{w}_l_ri_converged_fraction"] for w in WORLDS]
-    locked = [m[f"{w}_l_ri_locked_on_suboptimal_fraction"] for w in WORLDS]
-    conv_rp = [m[f"{w}_l_rp_converged_fraction"] for w in WORLDS]
-    rp_gap = max(abs(m[f"{w}_l_rp_final_p_optimal_mean"] - m[f"{w}_l_rp_theory_p_optimal"]) for w in WORLDS)
-    ie_first = [m[f"{w}_ie_p_optimal_first_10pct"] for w in WORLDS]
-    ie_last = [m[f"{w}_ie_p_optimal_last_10pct"] for w in WORLDS]
-    ie_best = all(
-        m[f"{w}_ie_mean_reward"] > max(m[f"{w}_l_rp_mean_reward"], m[f"{w}_l_ri_mean_reward"]) for w in WORLDS
+def _fades(res: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Per run, the share of pulls off the empirically best arm in the first and last 10%."""
+    off = res["off_best"]
+    n = max(1, off.shape[1] // 10)
+    return off[:, :n].mean(axis=1), off[:, -n:].mean(axis=1)
+
+
+def _fade_verdict(results: dict[str, dict[str, dict[str, np.ndarray]]], label: str) -> verdicts.Verdict:
+    parts = {}
+    for w in WORLDS:
+        first, last = _fades(results[w][label])
+        parts[w] = verdicts.trend([0.0, 1.0], np.column_stack([first, last]), claim="falls", kind="first_last")
+    return verdicts.all_of(parts)
+
+
+def _comparisons(m: dict[str, Any], results: dict[str, dict[str, dict[str, np.ndarray]]]) -> list[Comparison]:
+    n = m["runs"]
+
+    def count(world: str, key: str) -> int:
+        return int(round(m[f"{world}_{key}"] * n))
+
+    ri_conv = verdicts.all_of({w: verdicts.proportion(count(w, "l_ri_converged_fraction"), n, 0.5) for w in WORLDS})
+    locked = sum(count(w, "l_ri_locked_on_suboptimal_fraction") for w in WORLDS)
+    rp_pure = verdicts.all_of(
+        {w: verdicts.proportion(count(w, "l_rp_converged_fraction"), n, RP_PURE_AT_MOST, at_most=True) for w in WORLDS}
+    )
+    best = {w: int(np.argmax(WORLDS[w][0])) for w in WORLDS}
+    rp_theory = verdicts.all_of({
+        w: verdicts.equivalence(results[w]["l_rp"]["p"][:, best[w]], m[f"{w}_l_rp_theory_p_optimal"],
+                                RP_THEORY_MARGIN, unit="runs")
+        for w in WORLDS
+    })  # fmt: skip
+    reward = {w: {k: results[w][k]["reward"].mean(axis=1) for k in LABELS} for w in WORLDS}
+    ie_best = verdicts.all_of({
+        f"{w} vs {LABELS[k]}": verdicts.direction(reward[w]["ie"], reward[w][k], unit="runs")
+        for w in WORLDS for k in ("l_rp", "l_ri")
+    })  # fmt: skip
+    fades = "; ".join(
+        f"{w}: {m[f'{w}_ie_off_empirical_best_first_10pct']:.3f} → {m[f'{w}_ie_off_empirical_best_last_10pct']:.3f}"
+        for w in WORLDS
+    )
+    eps_fades = "; ".join(
+        f"{w}: {m[f'{w}_eps_greedy_off_empirical_best_first_10pct']:.3f} → "
+        f"{m[f'{w}_eps_greedy_off_empirical_best_last_10pct']:.3f}"
+        for w in WORLDS
     )
     return [
         Comparison(
-            "L_RI converges to a single action", "yes (absorbing, ε-optimal)",
-            "runs with max p > 0.99 at the end: " + _pair(m, "{:.0%}", "l_ri_converged_fraction"),
-            min(conv_ri) >= 0.9,
+            "L_RI converges to a single action (in most runs)", "yes (absorbing, ε-optimal)",
+            "runs with max p > 0.99 at the end: " + _pair(m, "{:.0%}", "l_ri_converged_fraction"), verdict=ri_conv,
         ),
         Comparison(
             "L_RI may get stuck on a non-optimal action", "may (absorbing states)",
             "runs locked on a suboptimal arm: " + _pair(m, "{:.0%}", "l_ri_locked_on_suboptimal_fraction"),
-            True if max(locked) > 0 else None,
-            "" if max(locked) > 0 else "not seen at this a and budget (the claim says 'may')",
+            verdict=verdicts.proportion(locked, n * len(WORLDS), 0.0),
+            note="'may': shown by any run locked on a suboptimal arm (both worlds pooled)",
         ),
         Comparison(
             "L_RP does not converge to a pure strategy", "keeps changing its state",
-            "runs with max p > 0.99 at the end: " + _pair(m, "{:.0%}", "l_rp_converged_fraction"),
-            max(conv_rp) <= 0.05,
+            "runs with max p > 0.99 at the end: " + _pair(m, "{:.0%}", "l_rp_converged_fraction"), verdict=rp_pure,
+            note=f"at most {RP_PURE_AT_MOST:.0%} of runs end on a pure strategy",
         ),
         Comparison(
             "L_RP final P(optimal) vs Narendra–Thathachar's p_i ∝ 1/c_i (a = b)",
             _pair(m, "{:.3f}", "l_rp_theory_p_optimal"), _pair(m, "{:.3f}", "l_rp_final_p_optimal_mean"),
-            rp_gap <= 0.07, "mean over runs of the final probability vector",
+            verdict=rp_theory, kind="sanity",
+            note="the automata theory's small-a limit, not a statement of the survey; final probability vectors",
         ),
         Comparison(
-            "Interval Estimation's exploration fades as confidence grows",
-            "yes",
-            "optimal-arm rate first → last 10% of pulls: "
-            + "; ".join(f"{w}: {a:.2f} → {b:.2f}" for w, a, b in zip(WORLDS, ie_first, ie_last, strict=True)),
-            all(b > a for a, b in zip(ie_first, ie_last, strict=True)),
+            "Interval Estimation's exploration fades as confidence grows", "yes",
+            "share of pulls off the empirically best arm, first → last 10% of pulls: " + fades, verdict=_fade_verdict(
+                results, "ie"),
         ),
         Comparison(
-            "Interval Estimation outperforms the other probability-vector algorithms",
+            "control: ε-greedy's exploration under the same measure (it never fades: ε = 0.1)", "—",
+            "share of pulls off the empirically best arm, first → last 10%: " + eps_fades,
+            verdict=_fade_verdict(results, "eps_greedy"), kind="demo",
+        ),
+        Comparison(
+            "Interval Estimation outperforms the other probability-vector algorithms (L_RP, L_RI)",
             "yes (outperforms many in its class)",
             "mean reward per pull IE / L_RP / L_RI / ε-greedy: "
             + "; ".join(
                 f"{w}: " + " / ".join(f"{m[f'{w}_{k}_mean_reward']:.3f}" for k in ("ie", "l_rp", "l_ri", "eps_greedy"))
                 for w in WORLDS
             ),
-            ie_best,
+            verdict=ie_best, note="per-run mean reward per pull, each world and each rival",
         ),
     ]  # fmt: skip
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, QLearning, ScriptedStream
 from fuzzyrl.envs.grid.poole import PooleGridWorld
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.pictures import policy_figure
 
@@ -200,7 +201,9 @@ def run(ctx: ReproContext) -> Findings:
     comparisons = [
         Comparison(
             "same script, thesis tie-break: Q-tables identical (Figs. 5–6)", "identical",
-            f"largest |ΔQ| {metrics['max_abs_q_difference']:.3g} at {steps_txt} steps", identical,
+            f"largest |ΔQ| {metrics['max_abs_q_difference']:.3g} at {steps_txt} steps",
+            verdict=verdicts.check(identical, "Q-tables equal entry by entry", f"{steps_txt} steps"), kind="sanity",
+            note="two of our own implementations compared (the thesis's C++ and Java learners are not available)",
         ),
         Comparison(
             "same script, our default tie-break (uniform among ties) instead of the random start",
@@ -216,7 +219,11 @@ def run(ctx: ReproContext) -> Findings:
             f"independent random streams: runs still differ after {n_pair:.0e} steps",
             "differences remained even at 10⁵ iterations",
             f"greedy action differs in {greedy_differ} of 100 states ({len(pairs)} pairs of seeds)",
-            sum(d > 0 for d in greedy_differ) > len(pairs) / 2,
+            verdict=verdicts.check(
+                sum(d > 0 for d in greedy_differ) > len(pairs) / 2,
+                "greedy actions differ in some state for most pairs", f"{len(pairs)} pairs of seeds",
+            ),
+            kind="sanity", note="independent streams differ by construction",
         ),
     ]  # fmt: skip
     notes = (
