@@ -16,7 +16,12 @@ compiled loop can take the long budget.
 
 The fixed sensor's failure holds by construction (its marker is on R, it cannot see B), and
 so does most of the "active vs fixed" gap: those rows are sanity checks; the claims are that
-the active learner succeeds, attends to the target and needs fewer steps.
+the active learner succeeds, attends to the target and, with its compact input space, learns
+in fewer steps: the steps until its greedy policy first succeeds in ≥ 90% of
+``CRITERION_EPISODES`` fresh episodes (checked at ``CHECKS`` points), against the
+complete-state learner's (checked on a geometric grid up to its proportional budget).  At the
+same small budget the complete-state learner has not visited most of its states, so "the
+compact space wins at 20,000 steps" holds by construction and is shown only as a demo.
 """
 
 from __future__ import annotations
@@ -34,21 +39,25 @@ from fuzzyrl.agents.active_perception import ActivePerception
 from fuzzyrl.envs.perception import AliasingWorld, FixedPerception
 from fuzzyrl.envs.tabular import TabularEnv, TransitionTables
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
 
 ENV_ID = "fuzzyrl/AliasingWorld-v0"
 GAMMA, EPSILON, Q_ALPHA = 0.9, 0.1, 0.1
 EVAL_EPISODES = 200
 EVAL_SEED = 10_000
+#: steps to criterion: the greedy policy succeeds in ≥ CRITERION of CRITERION_EPISODES episodes
+CRITERION, CRITERION_EPISODES = 0.9, 50
+CHECKS = 20  # checkpoints of the active learner (every steps / CHECKS) and of the complete-state one
 
 
-def evaluate(policy: Callable[[Any], int], seed: int) -> tuple[float, float]:
-    """Greedy success rate and mean steps per episode over ``EVAL_EPISODES`` fresh episodes
+def evaluate(policy: Callable[[Any], int], seed: int, episodes: int = EVAL_EPISODES) -> tuple[float, float]:
+    """Greedy success rate and mean steps per episode over ``episodes`` fresh episodes
     (an episode that fails counts its steps too, at most 50)."""
     env = gymnasium.make(ENV_ID)
     obs, _ = env.reset(seed=seed)
     wins, steps = 0, []
-    for _ in range(EVAL_EPISODES):
+    for _ in range(episodes):
         k = 0
         while True:
             obs, r, term, trunc, _ = env.step(policy(obs))
@@ -58,7 +67,23 @@ def evaluate(policy: Callable[[Any], int], seed: int) -> tuple[float, float]:
                 steps.append(k)
                 obs, _ = env.reset()
                 break
-    return wins / EVAL_EPISODES, float(np.mean(steps))
+    return wins / episodes, float(np.mean(steps))
+
+
+def learn_to_criterion(
+    agent: Any, checkpoints: np.ndarray, policy: Callable[[Any], int], seed: int, **learn: Any
+) -> float:
+    """Train ``agent`` through ``checkpoints`` (cumulative steps; a later ``learn`` call
+    continues the earlier one) and return the first checkpoint at which ``policy`` succeeds
+    in ≥ :data:`CRITERION` of :data:`CRITERION_EPISODES` fresh episodes (``inf``: not within
+    the last checkpoint; training then stops at the last one)."""
+    done, first = 0, math.inf
+    for cp in checkpoints:
+        agent.learn(int(cp) - done, **learn)
+        done = int(cp)
+        if math.isinf(first) and evaluate(policy, seed, CRITERION_EPISODES)[0] >= CRITERION:
+            first = float(cp)
+    return first
 
 
 def full_state_tables(height: int = 5, width: int = 5) -> tuple[TransitionTables, np.ndarray]:
@@ -152,11 +177,14 @@ def run(ctx: ReproContext) -> Findings:
                                                      "full_state_proportional": []}  # fmt: skip
     returns: dict[str, list[list[float]]] = {k: [] for k in results}
     attention: list[float] = []
+    to_criterion: dict[str, list[float]] = {"active": [], "full_state": []}
     tables, dims = full_state_tables()
     reachable = reachable_states(dims)
     internal = None
+    active_checks = np.arange(1, CHECKS + 1) * (steps // CHECKS)
     for seed in ctx.track(seeds, "seeds"):
-        ap = ActivePerception(gymnasium.make(ENV_ID), gamma=GAMMA, exploration=EPSILON, seed=seed).learn(steps)
+        ap = ActivePerception(gymnasium.make(ENV_ID), gamma=GAMMA, exploration=EPSILON, seed=seed)
+        to_criterion["active"].append(learn_to_criterion(ap, active_checks, greedy(ap), EVAL_SEED + 7 * seed))
         results["active"].append(evaluate(greedy(ap), EVAL_SEED + seed))
         returns["active"].append(ap.episode_returns)
         attention.append(attention_on_target(ap, EVAL_SEED + 1000 * seed))
@@ -166,12 +194,23 @@ def run(ctx: ReproContext) -> Findings:
         results["fixed"].append(evaluate(greedy(fx, view), EVAL_SEED + seed))
         returns["fixed"].append(fx.episode_returns)
         internal = ap.q_table.shape[0]
-        for key, budget in (("full_state", steps), ("full_state_proportional", steps * reachable // internal)):
-            full = QLearning(full_state_env(tables), alpha=Q_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
-                             seed=seed)  # fmt: skip
-            full.learn(budget, fast_path=True)
-            results[key].append(evaluate(greedy_full_state(full, dims), EVAL_SEED + seed))
-            returns[key].append(full.episode_returns)
+        # one complete-state run, checked on a geometric grid; its state at ``steps`` is the
+        # same-steps learner (a later learn() continues the earlier one)
+        budget = steps * reachable // internal
+        full = QLearning(full_state_env(tables), alpha=Q_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
+                         seed=seed)  # fmt: skip
+        grid = np.unique(np.round(np.geomspace(steps // CHECKS, budget, 2 * CHECKS)).astype(np.int64))
+        first_part = grid[grid <= steps]
+        policy = greedy_full_state(full, dims)
+        reached = learn_to_criterion(full, first_part, policy, EVAL_SEED + 7 * seed, fast_path=True)
+        if first_part[-1] < steps:
+            full.learn(steps - int(first_part[-1]), fast_path=True)
+        results["full_state"].append(evaluate(policy, EVAL_SEED + seed))
+        returns["full_state"].append(list(full.episode_returns))
+        rest = learn_to_criterion(full, grid[grid > steps] - steps, policy, EVAL_SEED + 7 * seed, fast_path=True)
+        to_criterion["full_state"].append(reached if math.isfinite(reached) else rest + steps)
+        results["full_state_proportional"].append(evaluate(policy, EVAL_SEED + seed))
+        returns["full_state_proportional"].append(full.episode_returns)
     metrics: dict[str, Any] = {"runs": n_runs, "steps": steps, "eval_episodes": EVAL_EPISODES,
                                "active_internal_states": internal, "full_state_reachable_states": reachable,
                                "full_state_proportional_steps": steps * reachable // (internal or 1)}  # fmt: skip
@@ -179,6 +218,11 @@ def run(ctx: ReproContext) -> Findings:
         metrics[f"{k}_success_rate"] = float(np.mean([r[0] for r in rows]))
         metrics[f"{k}_steps_per_episode"] = float(np.mean([r[1] for r in rows]))
     metrics["active_attention_on_target"] = float(np.mean(attention))
+    metrics["active_attention_on_target_per_run"] = attention
+    for k, rows in results.items():
+        metrics[f"{k}_success_rate_per_run"] = [r[0] for r in rows]
+    for k, v in to_criterion.items():
+        metrics[f"{k}_steps_to_criterion"] = [None if math.isinf(x) else x for x in v]
     curves = {k: stack_curves(v) for k, v in returns.items()}
     n_ep = min(c.shape[1] for c in curves.values())
     ctx.write_curve("success.csv", {"episode": np.arange(1, n_ep + 1),
@@ -193,22 +237,42 @@ def run(ctx: ReproContext) -> Findings:
     up = metrics["full_state_proportional_success_rate"]
     att = metrics["active_attention_on_target"]
     ratio = metrics["full_state_proportional_steps"] // steps
+    rates = {k: np.asarray(metrics[f"{k}_success_rate_per_run"]) for k in results}
+    crit = {k: np.asarray(v) for k, v in to_criterion.items()}
+
+    def med(x: np.ndarray) -> str:
+        return "∞" if math.isinf(float(np.median(x))) else f"{np.median(x):,.0f}"
+
+    crit_txt = (
+        f"median steps {med(crit['active'])} vs {med(crit['full_state'])} (runs reaching it: "
+        f"{int(np.isfinite(crit['active']).sum())} and {int(np.isfinite(crit['full_state']).sum())} of {n_runs})"
+    )
     comparisons = [
-        Comparison("active perception completes the task (greedy success rate)",
-                   "tasks the general algorithms failed were completed", f"{a:.2f}", a >= 0.9),
+        Comparison("active perception completes the task (greedy success rate within 0.1 of 1)",
+                   "tasks the general algorithms failed were completed", f"{a:.2f}",
+                   verdict=verdicts.equivalence(rates["active"], 1.0, 0.1, unit="runs"),
+                   note=f"per run over {EVAL_EPISODES} fresh episodes"),
         Comparison("greedy success rate: active perception vs fixed sensor",
-                   "active succeeds where fixed-representation learners fail", f"{a:.2f} vs {f:.2f}", a > f + 0.2,
-                   "the fixed marker cannot see B: it can be right only when R is the target", kind="sanity"),
+                   "active succeeds where fixed-representation learners fail", f"{a:.2f} vs {f:.2f}",
+                   verdict=verdicts.direction(rates["active"], rates["fixed"], unit="runs"),
+                   note="the fixed marker cannot see B: it can be right only when R is the target", kind="sanity"),
         Comparison("steps per episode: active vs fixed sensor", "not stated",
-                   f"{metrics['active_steps_per_episode']:.1f} vs {metrics['fixed_steps_per_episode']:.1f}", None),
-        Comparison("the agent learns to attend to the relevant object", "yes",
-                   f"lion on the target in {att:.0%} of states", att > 0.9),
-        Comparison("compact internal space beats the complete state (same steps)",
-                   "implied (\"a more compact input space\")", f"{a:.2f} vs {u:.2f}", a > u),
+                   f"{metrics['active_steps_per_episode']:.1f} vs {metrics['fixed_steps_per_episode']:.1f}",
+                   kind="demo"),
+        Comparison("the agent learns to attend to the relevant object (lion on the target within 0.1 of always)",
+                   "yes", f"lion on the target in {att:.0%} of states",
+                   verdict=verdicts.equivalence(attention, 1.0, 0.1, unit="runs")),
+        Comparison(f"compact internal space learns in fewer steps than the complete state (steps until the greedy "
+                   f"policy succeeds in ≥ {CRITERION:.0%} of {CRITERION_EPISODES} episodes)",
+                   "implied (\"a more compact input space\")", crit_txt,
+                   verdict=verdicts.direction(crit["active"], crit["full_state"], higher_is_better=False, unit="runs"),
+                   note=f"∞: not within the budget ({steps:,} steps active, {ratio}× that for the complete state)"),
+        Comparison("compact internal space vs the complete state at the same steps (greedy success rate)",
+                   "true by construction at this budget", f"{a:.2f} vs {u:.2f} after {steps:,} steps", kind="demo"),
         Comparison(f"complete state with steps in proportion to its states ({ratio}× the steps)",
                    "not stated (the cost the compact space avoids)",
                    f"{up:.2f} after {metrics['full_state_proportional_steps']:,} steps vs active {a:.2f} after "
-                   f"{steps:,}", None, kind="demo"),
+                   f"{steps:,}", kind="demo"),
     ]  # fmt: skip
     notes = (
         "The survey describes the architecture only; the world (a torus with two coloured objects and a light "
@@ -221,6 +285,6 @@ def run(ctx: ReproContext) -> Findings:
         "learner runs on the world's transition tables (the compiled loop), built by stepping the env itself; "
         "its episodes start uniformly over the reachable states as the env's reset does, from its own "
         "generator's draws, so its runs are not the same trajectories as a run on the env. The figure shows "
-        "the same-steps runs; a proportional-budget run begins exactly as the same-steps run of its seed."
+        "the same-steps runs; the proportional-budget learner is the same-steps run of its seed, continued."
     )
     return Findings(metrics, comparisons, notes)

@@ -27,8 +27,9 @@ from fuzzyrl.agents import EpsilonGreedy, QLearning
 from fuzzyrl.agents.multiple_models import MultipleModels
 from fuzzyrl.envs.plant import BEHAVIOURS, SwitchingPlant
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
-from fuzzyrl.reproductions.intervals import interval_text, mean_interval
+from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci, mean_interval
 
 SWITCH_EVERY = 300
 TRANSIENT = 100  # steps after a switch over which the transient error is averaged
@@ -45,13 +46,17 @@ LEARNERS: dict[str, dict[str, Any]] = {
 MODEL_LEARNERS = ("multiple_models", "pruned", *(f"pruned_{t:g}".replace(".", "_") for t in PRUNE_SWEEP))
 
 
-def run_one(label: str, seed: int, steps: int) -> tuple[np.ndarray, Any]:
-    """Train one learner from ``seed`` for ``steps`` steps; the per-step |error| and the agent."""
+def run_one(label: str, seed: int, steps: int, trace: list[tuple[int, int]] | None = None) -> tuple[np.ndarray, Any]:
+    """Train one learner from ``seed`` for ``steps`` steps; the per-step |error| and the agent.
+    With ``trace`` (multiple-model learners), each step's (plant behaviour, working block) is
+    appended to it."""
     env = SwitchingPlant(switch_every=SWITCH_EVERY)
     errors: list[float] = []
 
     def record(d: dict[str, Any]) -> None:
         errors.append(abs(float(d["info"]["error"])))
+        if trace is not None:
+            trace.append((int(d["info"]["behaviour"]), int(agent.working)))
 
     if label == "q_learning":
         agent: Any = QLearning(env, alpha=Q_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON), seed=seed)
@@ -59,6 +64,23 @@ def run_one(label: str, seed: int, steps: int) -> tuple[np.ndarray, Any]:
         agent = MultipleModels(env, gamma=GAMMA, exploration=EPSILON, seed=seed, **LEARNERS[label])
     agent.learn(steps, callback=record)
     return np.asarray(errors), agent
+
+
+def correct_retrievals(trace: list[tuple[int, int]], n_behaviours: int) -> tuple[int, int]:
+    """``(correct, returns)``: of the segments in which a behaviour returns, how many end with
+    the learner working on that behaviour's own model — the block it worked on at the end of
+    the behaviour's first visit."""
+    segments = [trace[i : i + SWITCH_EVERY] for i in range(0, len(trace), SWITCH_EVERY)]
+    own: dict[int, int] = {}
+    correct = returns = 0
+    for seg in segments:
+        behaviour, block_at_end = seg[-1]
+        if behaviour not in own:
+            own[behaviour] = block_at_end
+            continue
+        returns += 1
+        correct += block_at_end == own[behaviour]
+    return correct, returns
 
 
 def transient_errors(errors: np.ndarray, n_behaviours: int) -> tuple[float, float]:
@@ -86,16 +108,21 @@ def run(ctx: ReproContext) -> Findings:
     metrics: dict[str, Any] = {"runs": n_runs, "steps": steps, "switch_every": SWITCH_EVERY, "behaviours": n_b}
     created: list[int] = []
     reused: list[int] = []
+    retrieved = [0, 0]  # correct retrievals, returns
     sweep = [f"pruned_{t:g}".replace(".", "_") for t in PRUNE_SWEEP]
     labels = [k for k in LEARNERS if ctx.full or k not in sweep]
     for label in ctx.track([*labels, "q_learning"], "learners"):
         runs, size = [], []
         for seed in seeds:
-            errs, agent = run_one(label, seed, steps)
+            trace: list[tuple[int, int]] | None = [] if label == "multiple_models" else None
+            errs, agent = run_one(label, seed, steps, trace)
             runs.append(errs)
-            if label == "multiple_models":
+            if trace is not None:
                 created.append(agent.blocks_created)
                 reused.append(sum(1 for _, kind, _ in agent.events if kind == "reused"))
+                hit, returned = correct_retrievals(trace, n_b)
+                retrieved[0] += hit
+                retrieved[1] += returned
             if label in MODEL_LEARNERS:
                 size.append((agent.stored_instances(), agent.stored_pairs(), agent.pruned, agent.blocks_created))
         if size:
@@ -108,8 +135,11 @@ def run(ctx: ReproContext) -> Findings:
         metrics[f"{label}_mean_error_per_run"] = mean_interval(data.mean(axis=1))
         metrics[f"{label}_error_after_first_visit"] = float(np.mean(first))
         metrics[f"{label}_error_after_return"] = float(np.mean(back))
+        metrics[f"{label}_error_after_return_per_run"] = [float(x) for x in back]
+        metrics[f"{label}_error_after_first_visit_per_run"] = [float(x) for x in first]
     metrics["blocks_created"] = created
     metrics["reuse_events"] = reused
+    metrics["correct_retrievals"] = {"correct": retrieved[0], "returns": retrieved[1]}
     means = {f"{k}_mean": v.mean(0) for k, v in curves.items()}
     ctx.write_curve("errors.csv", {"step": np.arange(1, steps + 1), **means})
     plot_curves(
@@ -119,21 +149,32 @@ def run(ctx: ReproContext) -> Findings:
         ctx.figure_path("errors.png"), xlabel="step", ylabel="|y − set point|", smooth=25,
         title=f"Switching plant, behaviour changes every {SWITCH_EVERY} steps ({n_runs} runs, 25-step average)",
     )  # fmt: skip
-    mm, rl = metrics["multiple_models_error_after_return"], metrics["relearn_error_after_return"]
+    mm = metrics["multiple_models_error_after_return"]
     mm_first = metrics["multiple_models_error_after_first_visit"]
     sm, ql, mm_all = metrics["single_model_mean_error"], metrics["q_learning_mean_error"], metrics[
         "multiple_models_mean_error"]
+    exact = sum(c == n_b for c in created)
+    n_ok, n_back = retrieved
+    after = {k: np.asarray(metrics[f"{k}_error_after_return_per_run"]) for k in ("multiple_models", "relearn")}
     comparisons = [
-        Comparison("models created", f"one per behaviour ({n_b})", f"{min(created)}–{max(created)} per run",
-                   all(c == n_b for c in created)),
-        Comparison("a stored model is retrieved when the plant returns", "yes",
-                   f"{np.mean(reused):.1f} reuses per run", min(reused) >= n_b - 1),
+        Comparison("models created: exactly one per behaviour, in most runs", f"one per behaviour ({n_b})",
+                   f"{exact} of {n_runs} runs make exactly {n_b} blocks ({min(created)}–{max(created)} per run)",
+                   verdict=verdicts.proportion(exact, n_runs, 0.5),
+                   note="tests our change detector as much as the survey's scheme"),
+        Comparison("a stored model is retrieved when the plant returns (in most returns)", "yes",
+                   f"{n_ok} of {n_back} returns end on the behaviour's own model; "
+                   f"{np.mean(reused):.1f} reuse events per run",
+                   verdict=verdicts.proportion(n_ok, n_back, 0.5, unit="returns"),
+                   note="own model: the block worked on at the end of the behaviour's first visit"),
         Comparison(f"error in the {TRANSIENT} steps after a return: reuse vs relearn",
-                   "re-learning avoided (smaller)", f"{mm:.2f} vs {rl:.2f}", mm < rl),
+                   "re-learning avoided (smaller)", f"{fmt_ci(mean_ci(after['multiple_models']), 2)} vs "
+                   f"{fmt_ci(mean_ci(after['relearn']), 2)} (mean [95% bootstrap interval] over runs)",
+                   verdict=verdicts.direction(after["multiple_models"], after["relearn"], higher_is_better=False,
+                                              unit="runs")),
         Comparison("error after a return vs after a first visit (multiple models)",
-                   "not stated (re-learning avoided suggests smaller)", f"{mm:.2f} vs {mm_first:.2f}", mm < mm_first),
+                   "not stated (re-learning avoided suggests smaller)", f"{mm:.2f} vs {mm_first:.2f}", kind="demo"),
         Comparison("mean error: multiple models vs a single model and Q-learning", "not stated",
-                   f"{mm_all:.2f} vs {sm:.2f}, {ql:.2f}", None),
+                   f"{mm_all:.2f} vs {sm:.2f}, {ql:.2f}", kind="demo"),
         *_pruning_rows(metrics),
     ]  # fmt: skip
     notes = (
@@ -155,6 +196,12 @@ def run(ctx: ReproContext) -> Findings:
     return Findings(metrics, comparisons, notes)
 
 
+def _boot(summary: dict[str, Any], digits: int) -> str:
+    """Mean [95% bootstrap interval] of a :func:`mean_interval` summary's runs (counts and
+    errors are ≥ 0: no Student-t interval below zero)."""
+    return fmt_ci(mean_ci(summary["per_run"]), digits)
+
+
 def _pruning_rows(m: dict[str, Any]) -> list[Comparison]:
     plain, pruned = m["multiple_models_stored_instances"], m["pruned_stored_instances"]
     tags = {t: f"pruned_{t:g}".replace(".", "_") for t in PRUNE_SWEEP}
@@ -166,16 +213,18 @@ def _pruning_rows(m: dict[str, Any]) -> list[Comparison]:
     return [
         Comparison(
             f"model size with pruning (tolerance {PRUNE_TOLERANCE} level) vs without: instances stored",
-            "only some transitions are stored", f"{interval_text(pruned, '{:.0f}')} vs {interval_text(plain, '{:.0f}')}"
+            "only some transitions are stored", f"{_boot(pruned, 0)} vs {_boot(plain, 0)}"
             f"; pairs {m['pruned_stored_pairs']['mean']:.1f} vs {m['multiple_models_stored_pairs']['mean']:.1f}; "
-            f"discarded {m['pruned_pruned_transitions']['mean']:.0f}", pruned["mean"] < plain["mean"],
-            "fewer by construction once anything is pruned", kind="sanity",
+            f"discarded {m['pruned_pruned_transitions']['mean']:.0f}",
+            verdict=verdicts.check(pruned["mean"] < plain["mean"], "fewer instances stored on average"),
+            note="fewer by construction once anything is pruned", kind="sanity",
         ),
         Comparison(
             "models (blocks) created and set-point error, with vs without pruning", "not stated",
             f"blocks {m['pruned_blocks_created']['mean']:.1f} vs {m['multiple_models_blocks_created']['mean']:.1f}; "
-            f"mean |error| {interval_text(m['pruned_mean_error_per_run'], '{:.2f}')} vs "
-            f"{interval_text(m['multiple_models_mean_error_per_run'], '{:.2f}')}; error after a return "
-            f"{m['pruned_error_after_return']:.2f} vs {m['multiple_models_error_after_return']:.2f}; {sweep}", None,
+            f"mean |error| {_boot(m['pruned_mean_error_per_run'], 2)} vs "
+            f"{_boot(m['multiple_models_mean_error_per_run'], 2)}; error after a return "
+            f"{m['pruned_error_after_return']:.2f} vs {m['multiple_models_error_after_return']:.2f}; {sweep}",
+            kind="demo",
         ),
     ]  # fmt: skip
