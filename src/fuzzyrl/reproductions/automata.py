@@ -42,6 +42,8 @@ CONVERGED = 0.99  # a probability vector with an entry above this counts as a pu
 RP_PURE_AT_MOST = 0.1
 #: L_RP's mean final P(optimal) within this of Narendra–Thathachar's small-a limit
 RP_THEORY_MARGIN = 0.05
+#: a change in the share of off-best pulls smaller than this is no fading (the control row)
+FADE_NEGLIGIBLE = 0.02
 LABELS = {"l_rp": "L_RP", "l_ri": "L_RI", "ie": "Interval Estimation", "eps_greedy": "ε-greedy"}
 
 
@@ -183,11 +185,15 @@ def _fades(res: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return off[:, :n].mean(axis=1), off[:, -n:].mean(axis=1)
 
 
-def _fade_verdict(results: dict[str, dict[str, dict[str, np.ndarray]]], label: str) -> verdicts.Verdict:
+def _fade_verdict(
+    results: dict[str, dict[str, dict[str, np.ndarray]]], label: str, negligible: float | None = None
+) -> verdicts.Verdict:
     parts = {}
     for w in WORLDS:
         first, last = _fades(results[w][label])
-        parts[w] = verdicts.trend([0.0, 1.0], np.column_stack([first, last]), claim="falls", kind="first_last")
+        parts[w] = verdicts.trend(
+            [0.0, 1.0], np.column_stack([first, last]), claim="falls", kind="first_last", negligible=negligible
+        )
     return verdicts.all_of(parts)
 
 
@@ -252,7 +258,8 @@ def _comparisons(m: dict[str, Any], results: dict[str, dict[str, dict[str, np.nd
         Comparison(
             "control: ε-greedy's exploration under the same measure (it never fades: ε = 0.1)", "—",
             "share of pulls off the empirically best arm, first → last 10%: " + eps_fades,
-            verdict=_fade_verdict(results, "eps_greedy"), kind="demo",
+            verdict=_fade_verdict(results, "eps_greedy", negligible=FADE_NEGLIGIBLE), kind="demo",
+            note=f"'disagrees' here means the measure shows no fading (a change within ±{FADE_NEGLIGIBLE})",
         ),
         Comparison(
             "Interval Estimation outperforms the other probability-vector algorithms (L_RP, L_RI)",

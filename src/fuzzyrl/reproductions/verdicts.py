@@ -805,7 +805,9 @@ def proportion(
         raise ConfigError(f"proportion: threshold {threshold!r} is not in [0, 1]")
     lo, hi = wilson(int(k), int(n), alpha)
     rate = k / n
-    claim = f"rate {'≤' if at_most else '≥'} {fmt(threshold)}"
+    claim = "rate > 0 (shown by any run)" if threshold == 0 and not at_most else (
+        f"rate {'≤' if at_most else '≥'} {fmt(threshold)}"
+    )
     test = f"Wilson score interval ({_level(alpha)}), one-sided {_alpha(alpha)}: {claim}"
     estimate = f"{k}/{n} = {fmt(rate)} [{fmt(lo)}, {fmt(hi)}]"
     margin = f"threshold {fmt(threshold)}"
