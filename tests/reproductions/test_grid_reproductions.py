@@ -124,3 +124,55 @@ def test_complete_state_tables_follow_the_env_step_for_step() -> None:
         if term:
             obs, _ = env.reset()
     assert grabs > 20
+
+
+# ---------------------------------------------------------------- the better measures of the verdicts
+def test_pulls_off_the_empirically_best_arm() -> None:
+    from fuzzyrl.reproductions.automata import off_empirical_best
+
+    # arm 0 pays, arm 1 does not: after both are tried, pulling arm 1 is off the empirical best
+    actions = np.array([0, 1, 0, 1, 2, 0])
+    rewards = np.array([1.0, 0.0, 1.0, 0.0, 0.0, 1.0])
+    assert off_empirical_best(actions, rewards, 3).tolist() == [False, True, False, True, True, False]
+    # ties count as on: both arms at mean 0
+    assert off_empirical_best(np.array([0, 1, 0]), np.zeros(3), 2).tolist() == [False, True, False]
+
+
+def test_interval_estimation_stops_exploring_and_epsilon_greedy_does_not() -> None:
+    from fuzzyrl.envs.bandits import BernoulliBandit
+    from fuzzyrl.reproductions.automata import make_learner, off_empirical_best, record
+
+    share = {}
+    for label in ("ie", "eps_greedy"):
+        off = []
+        for seed in range(4):
+            acts: list[int] = []
+            _, r = record(make_learner(label, BernoulliBandit((0.8, 0.6)), seed), 1000, lambda i: i["best_arm"], acts)
+            off.append(off_empirical_best(np.asarray(acts), r, 2)[-100:].mean())
+        share[label] = float(np.mean(off))
+    assert share["ie"] < 0.01 < 0.02 < share["eps_greedy"] < 0.1  # ε-greedy keeps ε/2 off the best arm
+
+
+def test_correct_retrievals_count_returns_to_the_behaviours_own_model() -> None:
+    from fuzzyrl.reproductions.multiple_models import SWITCH_EVERY, correct_retrievals
+
+    def seg(behaviour: int, block: int) -> list[tuple[int, int]]:
+        return [(behaviour, block)] * SWITCH_EVERY
+
+    # behaviours 0, 1, 2 get blocks 0, 1, 2; the returns: 0 → 0 (right), 1 → 0 (wrong), 2 → 2 (right)
+    trace = seg(0, 0) + seg(1, 1) + seg(2, 2) + seg(0, 0) + seg(1, 0) + seg(2, 2)
+    assert correct_retrievals(trace, 3) == (2, 3)
+    assert correct_retrievals(seg(0, 0) + seg(1, 1), 3) == (0, 0)
+
+
+def test_learn_to_criterion_on_the_active_learner() -> None:
+    import gymnasium
+
+    from fuzzyrl.agents.active_perception import ActivePerception
+    from fuzzyrl.reproductions.active_perception import ENV_ID, GAMMA, greedy, learn_to_criterion
+
+    ap = ActivePerception(gymnasium.make(ENV_ID), gamma=GAMMA, exploration=0.1, seed=0)
+    first = learn_to_criterion(ap, np.array([10, 20_000]), greedy(ap), seed=5)
+    assert first == 20_000 and ap.num_timesteps == 20_000  # not after 10 steps; by 20,000
+    never = ActivePerception(gymnasium.make(ENV_ID), gamma=GAMMA, exploration=0.1, seed=0)
+    assert learn_to_criterion(never, np.array([5, 10]), greedy(never), seed=5) == np.inf
