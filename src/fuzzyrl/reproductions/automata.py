@@ -83,16 +83,13 @@ def off_empirical_best(actions: np.ndarray, rewards: np.ndarray, n_arms: int) ->
     with the highest sample mean of the pulls before it (an untried arm pulled once another
     has been tried counts as off; the first pull counts as on).  Its share measures
     exploration directly, whatever the learner's internal state."""
-    counts = np.zeros(n_arms)
-    sums = np.zeros(n_arms)
-    off = np.zeros(actions.size, dtype=bool)
-    for t, (a, r) in enumerate(zip(actions, rewards, strict=True)):
-        tried = counts > 0
-        if tried.any():
-            means = np.where(tried, sums / np.maximum(counts, 1), -np.inf)
-            off[t] = means[a] < means.max()
-        counts[a] += 1
-        sums[a] += r
+    pulled = np.zeros((actions.size, n_arms))
+    pulled[np.arange(actions.size), actions] = 1.0
+    counts = np.cumsum(pulled, axis=0) - pulled  # pulls of each arm before pull t
+    sums = np.cumsum(pulled * np.asarray(rewards, dtype=np.float64)[:, None], axis=0) - pulled * rewards[:, None]
+    means = np.where(counts > 0, sums / np.maximum(counts, 1), -np.inf)
+    off = means[np.arange(actions.size), actions] < means.max(axis=1)
+    off[counts.sum(axis=1) == 0] = False
     return off
 
 
