@@ -611,7 +611,7 @@ def equivalence(
     elif scale != "linear":
         raise ConfigError(f"equivalence: scale {scale!r} is not 'linear' or 'log'")
     mean, se, df = _one_sample(x)
-    test = f"TOST (two one-sided t tests) against the target {fmt(float(target))}, {_alpha(alpha)}"
+    test = f"TOST (two one-sided t tests) against the target {float(target):.4g}, {_alpha(alpha)}"
     label = "ours / target" if scale == "log" else "ours − target"
     return _tost(mean - t, se, df, margin, alpha, scale, test, f"{x.size} {unit}", label, unit)
 
