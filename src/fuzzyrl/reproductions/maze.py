@@ -25,7 +25,7 @@ from fuzzyrl.agents import EpsilonGreedy, QLearning
 from fuzzyrl.envs.grid.maze import MazeWorld
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
-from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
+from fuzzyrl.reproductions.base import Comparison, ComparisonKind, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci, mean_interval
 from fuzzyrl.reproductions.pictures import policy_figure
 
@@ -147,7 +147,12 @@ def run(ctx: ReproContext) -> Findings:
 
 
 def _faster(
-    quantity: str, curves: dict[str, np.ndarray], fast: str, slow: str, m: dict[str, Any], kind: str = "claim"
+    quantity: str,
+    curves: dict[str, np.ndarray],
+    fast: str,
+    slow: str,
+    m: dict[str, Any],
+    kind: ComparisonKind = "claim",
 ) -> Comparison:
     """'``fast`` learns shortest paths faster than ``slow``', on the per-run area under the curve
     (one-sided Mann–Whitney U over runs)."""
@@ -158,6 +163,6 @@ def _faster(
         quantity, "immediate learns faster (qualitative, §2)" if kind == "claim" else "not the survey's pair",
         f"mean fraction of optimal cells over training {fmt_ci(mean_ci(a), 3)} vs {fmt_ci(mean_ci(b), 3)} "
         "(mean [95% bootstrap interval] over runs)",
-        kind=kind,  # type: ignore[arg-type]
+        kind=kind,
         verdict=verdict,
     )
