@@ -62,12 +62,11 @@ def _print_table(res: dict) -> None:
     table = Table(title=f"{meta['name']}: {meta['title']} ({meta['elapsed_seconds']:.1f} s)")
     from fuzzyrl.experiments.report import row_outcome
 
-    for col in ("quantity", "paper", "fuzzyrl", "outcome", "kind", "test, n", "estimate"):
+    for col in ("quantity", "paper", "fuzzyrl", "outcome", "kind", "n", "estimate"):
         table.add_column(col)
-    for row in res["paper_vs_fuzzyrl"]:
+    for row in res["paper_vs_fuzzyrl"]:  # the tests are named in the report and results.json
         kind = str(row.get("kind", "claim"))
-        test = ", ".join(str(row[k]) for k in ("test", "n") if row.get(k))
-        cells = (row["quantity"], row["paper"], row["fuzzyrl"], row_outcome(row) or "n/a", kind, test)
+        cells = (row["quantity"], row["paper"], row["fuzzyrl"], row_outcome(row) or "n/a", kind, row.get("n", ""))
         table.add_row(*(escape(str(c)) for c in (*cells, row.get("estimate", ""))))
     Console().print(table)
 
