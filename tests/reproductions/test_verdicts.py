@@ -140,7 +140,8 @@ def test_single_run_reaches_every_outcome() -> None:
     assert v.single_run(10.0, runs, 1.0).outcome == "agrees"
     assert v.single_run(12.0, runs, 1.0).outcome == "disagrees"
     spread = 10.0 + rng.normal(0, 2.0, 20)
-    assert v.single_run(10.0, spread, 1.0).outcome == "inconclusive"
+    wide = v.single_run(10.0, spread, 1.0)
+    assert wide.outcome == "inconclusive" and "more runs cannot narrow it" in wide.note
     assert v.single_run(10.0, 10.0 * np.exp(rng.normal(0, 0.01, 10)), 0.1, scale="log").outcome == "agrees"
 
 

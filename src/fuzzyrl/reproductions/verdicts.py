@@ -701,9 +701,15 @@ def single_run(
         return Verdict(
             "disagrees", test, n_text, margin_text, estimate, "the paper's run lies outside the spread of ours"
         )
+    spread = normal_quantile(1 - alpha / 2) * s  # the prediction interval's half-width with many runs
+    more = (
+        "more runs cannot narrow it (single runs vary by ±" + fmt(spread) + (" on the log scale)" if scale == "log"
+                                                                              else ")")
+        if spread >= margin else "more runs may narrow it"
+    )  # fmt: skip
     return Verdict(
         "inconclusive", test, n_text, margin_text, estimate,
-        "the paper's run is within the spread of ours, but our runs spread wider than the margin",
+        f"the paper's run is within the spread of ours, but our runs spread wider than the margin; {more}",
     )  # fmt: skip
 
 
