@@ -11,6 +11,11 @@
    optimal 13-step cliff-edge path, and the first checkpoint (every 10³ episodes) from
    which it stays so.  The thesis does not give the learner's γ for CliffWorld; γ = 1, the
    task's own (undiscounted), is run as a labelled variant.
+
+Verdicts: Fig. 6.4 is "from a single run, but smoothed", so each return level is compared with
+a prediction interval of one of our runs (the figure read to ±5); the greedy paths and the
+thesis's Fig. 4 (one run shown) are read as "most runs do", with Wilson intervals; "fully
+converged" as "most runs stay optimal at every checkpoint of the last 10⁴ episodes".
 """
 
 from __future__ import annotations

@@ -13,7 +13,10 @@ greedy policy (lowest index among ties) at 10⁶, 10⁷ and, with ``--full``, 10
 Two worlds: the one §3.3.1 describes (control noise 0.3, restarts in a random corner) and
 the one §3.3.2 implies for the later runs, where the noise and the random restarts had been
 taken out for the comparison tests and only "the three random steps were added back in to
-the learner" (noise 0, every restart and teleport to (0,0)).
+the learner" (noise 0, every restart and teleport to (0,0)).  From that one start about half
+the states are visited fewer than 100 times in 10⁷ steps, so there the claim is graded on the
+greedy path from the start (its value loss is zero); "reliably" is read as "in most runs"
+(Wilson interval).
 
 Beside the learner, dynamic programming for the average-reward criterion (Zhai et al. 2009's
 R-learning; RL survey §4.3's DP): relative value iteration gives the optimal gain ρ* of the
