@@ -560,7 +560,7 @@ def direction(
 
 def _tost(
     diff: float, se: float, df: float, margin: float, alpha: float, scale: str, test: str, n_text: str, label: str,
-    unit: str,
+    unit: str, n_per: int,
 ) -> Verdict:  # fmt: skip
     lo, hi = _t_interval(diff, se, df, alpha)
     if scale == "log":
@@ -575,7 +575,7 @@ def _tost(
         return Verdict("disagrees", test, n_text, margin_text, estimate, "the difference is shown to exceed the margin")
     if abs(diff) < margin and se > 0:
         # seeds for the interval of the measured spread to fit in the band around the estimate
-        var_n = se * se * (df + 1 if math.isfinite(df) else 1.0)
+        var_n = se * se * n_per  # the variance of one observation (per arm)
         need = _seeds_needed(margin - abs(diff), var_n, alpha)
         note = _power_note(need, margin - abs(diff), unit, "margin − |Δ|")
     else:
@@ -613,7 +613,7 @@ def equivalence(
     mean, se, df = _one_sample(x)
     test = f"TOST (two one-sided t tests) against the target {float(target):.4g}, {_alpha(alpha)}"
     label = "ours / target" if scale == "log" else "ours − target"
-    return _tost(mean - t, se, df, margin, alpha, scale, test, f"{x.size} {unit}", label, unit)
+    return _tost(mean - t, se, df, margin, alpha, scale, test, f"{x.size} {unit}", label, unit, x.size)
 
 
 def similar(
@@ -645,7 +645,7 @@ def similar(
         n_text = f"{x.size} vs {y.size} {unit}"
     test = f"TOST (two one-sided {'paired ' if paired else 'Welch '}t tests), {_alpha(alpha)}"
     label = "A / B" if scale == "log" else "A − B"
-    return _tost(diff, se, df, margin, alpha, scale, test, n_text, label, f"{unit} per arm")
+    return _tost(diff, se, df, margin, alpha, scale, test, n_text, label, f"{unit} per arm", min(x.size, y.size))
 
 
 def _check_margin(margin: float) -> None:
