@@ -265,3 +265,26 @@ def test_comparison_derives_agrees_from_its_verdict_and_writes_the_fields() -> N
         Comparison("q", 1, 2, True, verdict=v.check(False, "t"))
     with pytest.raises(ConfigError, match="outcome"):
         v.Verdict("maybe", "", "", "", "")  # type: ignore[arg-type]
+
+
+# ------------------------------------------------------------------ properties
+_MIRROR = {"agrees": "disagrees", "disagrees": "agrees", "inconclusive": "inconclusive"}
+
+
+def test_direction_is_antisymmetric_and_lower_is_better_mirrors_higher() -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    values = st.lists(st.integers(-5, 5).map(float), min_size=2, max_size=12)
+
+    @settings(max_examples=150, deadline=None)
+    @given(values, values, st.booleans())
+    def check_pair(a: list[float], b: list[float], paired: bool) -> None:
+        if paired:
+            b = (b * 12)[: len(a)]
+        forward = v.direction(a, b, paired=paired)
+        assert v.direction(b, a, paired=paired).outcome == _MIRROR[forward.outcome]
+        flipped = v.direction([-x for x in a], [-x for x in b], paired=paired, higher_is_better=False)
+        assert flipped.outcome == forward.outcome
+
+    check_pair()
