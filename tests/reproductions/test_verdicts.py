@@ -288,3 +288,21 @@ def test_direction_is_antisymmetric_and_lower_is_better_mirrors_higher() -> None
         assert flipped.outcome == forward.outcome
 
     check_pair()
+
+
+def test_hodges_lehmann_interval_inverts_the_rank_tests() -> None:
+    """Without ties the one-sided rank test shows A > B exactly when the distribution-free
+    interval's lower end is above 0 (and the reverse test when its upper end is below 0)."""
+    rng = np.random.default_rng(21)
+    for trial in range(300):
+        m, n = int(rng.integers(3, 30)), int(rng.integers(3, 30))
+        shift = rng.normal(0, 0.8)
+        a, b = rng.normal(shift, 1, m), rng.normal(0, 1, n)
+        _, lo, hi = v.hodges_lehmann(a, b)
+        assert (v.mann_whitney(a, b)[1] < ALPHA) == (lo > 0), trial
+        assert (v.mann_whitney(b, a)[1] < ALPHA) == (hi < 0), trial
+        d = rng.normal(shift, 1, m)
+        _, lo, hi = v.hodges_lehmann(d)
+        assert (v.wilcoxon(d)[1] < ALPHA) == (lo > 0), trial
+    est, lo, hi = v.hodges_lehmann([1.0, 2.0, 3.0], [0.0])
+    assert est == 2.0 and lo <= est <= hi

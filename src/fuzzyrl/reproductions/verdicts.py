@@ -369,6 +369,47 @@ def wilcoxon(d: ArrayLike) -> tuple[float, float]:
     return w, 1.0 - normal_cdf(z)
 
 
+def _cut(cdf_counts: np.ndarray | None, total: int, var: float, alpha: float) -> int:
+    """How many of the ``total`` ordered pairwise statistics lie below the distribution-free
+    lower bound: the largest ``c`` with P(statistic ≤ c − 1) ≤ α (exact counts, or the normal
+    approximation with the continuity correction)."""
+    if cdf_counts is not None:
+        cdf = np.cumsum(cdf_counts) / cdf_counts.sum()
+        return int(np.searchsorted(cdf, alpha * (1 + 1e-12), side="right"))
+    if var <= 0:
+        return 0
+    return max(0, math.floor(total / 2 + 0.5 - normal_quantile(1 - alpha) * math.sqrt(var)))
+
+
+def hodges_lehmann(a: ArrayLike, b: ArrayLike | None = None, alpha: float = ALPHA) -> tuple[float, float, float]:
+    """``(shift, low, high)``: the Hodges–Lehmann estimate of the shift A − B (the median of the
+    pairwise differences; with ``b=None``, of the paired differences ``a``: the median of their
+    Walsh averages) and its distribution-free (1 − 2α) interval, the one that inverts the
+    one-sided Mann–Whitney / Wilcoxon tests (Hollander & Wolfe, Nonparametric Statistical
+    Methods, §3.2 and §4.3)."""
+    x = np.asarray(a, dtype=np.float64)
+    if b is None:
+        i, j = np.triu_indices(x.size)
+        stats_ = np.sort((x[i] + x[j]) / 2.0)
+        n = x.size
+        _, ties = _ranks(np.abs(x[x != 0])) if (x != 0).any() else (None, np.zeros(0))
+        exact = _wilcoxon_exact_counts(n) if ties.size == 0 and n <= EXACT_MAX and (x != 0).all() else None
+        var = n * (n + 1) * (2 * n + 1) / 24.0 - float((ties**3 - ties).sum()) / 48.0
+    else:
+        y = np.asarray(b, dtype=np.float64)
+        stats_ = np.sort((x[:, None] - y[None, :]).ravel())
+        m, n = x.size, y.size
+        _, ties = _ranks(np.concatenate([x, y]))
+        exact = _mw_exact_counts(m, n) if ties.size == 0 and m <= EXACT_MAX and n <= EXACT_MAX else None
+        big = m + n
+        var = m * n / 12.0 * ((big + 1) - float((ties**3 - ties).sum()) / (big * (big - 1)))
+    total = stats_.size
+    c = _cut(exact, total, var, alpha)
+    lo = float(stats_[c - 1]) if c >= 1 else -math.inf
+    hi = float(stats_[total - c]) if c >= 1 else math.inf
+    return float(np.median(stats_)), lo, hi
+
+
 # ------------------------------------------------------------------ helpers
 def _array(values: ArrayLike, what: str, *, min_size: int = 1, allow_inf: bool = False) -> np.ndarray:
     x = np.asarray(values, dtype=np.float64).ravel()
@@ -525,7 +566,13 @@ def direction(
             f"({better} is better; expanded percentile, {resamples} resamples), {_alpha(alpha)}"
         )
         stat = ""
-    if finite:
+    if finite and method == "rank":
+        shift = hodges_lehmann(x - y) if paired else hodges_lehmann(x, y)
+        estimate = (
+            f"A {fmt(float(x.mean()))} vs B {fmt(float(y.mean()))} (means); Hodges–Lehmann shift A − B = "
+            f"{_ci(*shift)} ({_level(alpha)} interval, the rank test's){stat}"
+        )
+    elif finite:
         estimate = (
             f"A {fmt(float(x.mean()))} vs B {fmt(float(y.mean()))} (means); "
             f"Δ = A − B = {_ci(diff, lo, hi)} ({_level(alpha)} interval){stat}"
@@ -541,7 +588,8 @@ def direction(
     if negligible is not None and finite and -negligible < lo and hi < negligible:
         return Verdict(
             "disagrees", test + f"; TOST within ±{fmt(negligible)}", n_text, margin, estimate,
-            f"the difference is shown negligible (the {_level(alpha)} interval lies within ±{fmt(negligible)})",
+            f"the difference of means is shown negligible (its {_level(alpha)} Welch interval "
+            f"{_ci(diff, lo, hi)} lies within ±{fmt(negligible)})",
         )  # fmt: skip
     if finite:
         delta = sign * diff
@@ -811,8 +859,10 @@ def proportion(
         raise ConfigError(f"proportion: threshold {threshold!r} is not in [0, 1]")
     lo, hi = wilson(int(k), int(n), alpha)
     rate = k / n
-    claim = "rate > 0 (shown by any run)" if threshold == 0 and not at_most else (
-        f"rate {'≤' if at_most else '≥'} {fmt(threshold)}"
+    claim = (
+        "rate > 0 (shown by any run)"
+        if threshold == 0 and not at_most
+        else (f"rate {'≤' if at_most else '≥'} {fmt(threshold)}")
     )
     test = f"Wilson score interval ({_level(alpha)}), one-sided {_alpha(alpha)}: {claim}"
     estimate = f"{k}/{n} = {fmt(rate)} [{fmt(lo)}, {fmt(hi)}]"
