@@ -74,6 +74,8 @@ def test_report_groups_by_source_and_links_figures(tmp_path: Path):
     assert body.count("\n## ") == 2 and "![curve.png](../runs/cliff/curve.png)" in body
     assert "return \\| late" in body and "| agrees |" in body and "| disagrees |" in body
     assert "Paper vs fuzzyrl (quick budget):" in body
+    # headings cite the study; the project's internal document names never reach the reader
+    assert "## Costello" in body and ".txt" not in body and ".txt" not in text
 
 
 def test_tally_counts_claims_only_and_kinds_apart():

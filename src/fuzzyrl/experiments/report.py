@@ -39,18 +39,24 @@ def study_key(result: dict[str, Any]) -> str:
     return found.key if found is not None else str(key or meta.get("source") or "unknown study")
 
 
-def study_heading(key: str) -> tuple[str, str]:
-    """``(citation, source document)`` of a study key (the key itself when unknown)."""
+def study_heading(key: str) -> str:
+    """The citation of a study key (the key itself when unknown)."""
     study = STUDIES.get(key)
-    return (study.citation, study.file) if study is not None else (key, key)
+    return study.citation if study is not None else key
+
+
+def _study_order(key: str) -> tuple[int, str]:
+    """Registered studies in their registry's order, unknown keys after them by name."""
+    keys = list(STUDIES)
+    return (keys.index(key), "") if key in STUDIES else (len(keys), key)
 
 
 def group_by_study(results: Sequence[dict[str, Any]]) -> list[tuple[str, list[dict[str, Any]]]]:
-    """``[(study key, [results…])]`` in the order of the source documents, then by name."""
+    """``[(study key, [results…])]`` in the registry's order of studies, then by name."""
     groups: dict[str, list[dict[str, Any]]] = {}
     for r in results:
         groups.setdefault(study_key(r), []).append(r)
-    order = sorted(groups, key=lambda k: (study_heading(k)[1], k))
+    order = sorted(groups, key=_study_order)
     return [(k, sorted(groups[k], key=lambda r: str(_meta(r).get("name", "")))) for k in order]
 
 
@@ -201,12 +207,11 @@ def write_report(results: list[dict[str, Any]], out_root: Path) -> Path:
     groups = group_by_study(results)
     parts.append(
         "<ul>"
-        + "".join(f"<li><a href='#study-{e(k)}'>{e(study_heading(k)[0])}</a></li>" for k, _ in groups)
+        + "".join(f"<li><a href='#study-{e(k)}'>{e(study_heading(k))}</a></li>" for k, _ in groups)
         + "</ul>"
     )
     for key, rs in groups:
-        citation, source = study_heading(key)
-        parts.append(f"<h2 id='study-{e(key)}'>{e(citation)} <code>{e(key)}</code> <code>{e(source)}</code></h2>")
+        parts.append(f"<h2 id='study-{e(key)}'>{e(study_heading(key))} <code>{e(key)}</code></h2>")
         for r in rs:
             parts += _html_section(r, report_dir, out_root)
     parts.append("</body></html>")
@@ -243,8 +248,7 @@ def write_results_md(
         "",
     ]
     for key, rs in group_by_study(results):
-        citation, source = study_heading(key)
-        lines += [f"## {citation} (`{key}`, `{source}`)", ""]
+        lines += [f"## {study_heading(key)} (`{key}`)", ""]
         for r in rs:
             m = _meta(r)
             name = str(m.get("name", "?"))

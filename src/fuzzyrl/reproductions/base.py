@@ -7,7 +7,7 @@ runner (:func:`run_reproduction`) times it and writes ``runs/NAME/results.json``
 
 * every metric as a top-level key (e.g. ``sarsa_return_400_500``);
 * ``"reproduction"``: name, title, the study (its key in :data:`fuzzyrl.studies.STUDIES`, its
-  citation and source document), budget (quick/full), fuzzyrl version, elapsed seconds,
+  citation), budget (quick/full), fuzzyrl version, elapsed seconds,
   figures and curves written;
 * ``"paper_vs_fuzzyrl"``: rows ``{quantity, paper, fuzzyrl, agrees, note, kind, outcome,
   test, n, margin, estimate}``.
@@ -222,7 +222,6 @@ def run_registered(
             "title": rep.title,
             "study": study.key,
             "citation": study.citation,
-            "source": study.file,
             "reference": rep.reference,
             "budget": "full" if full else "quick",
             "fuzzyrl_version": __version__,
