@@ -18,3 +18,9 @@ class ConfigError(FuzzyRLError, ValueError):
 
 class SaveFileError(FuzzyRLError):
     """A save file is truncated, malformed, of an unknown version or not written by fuzzyrl."""
+
+
+class NonFiniteError(FuzzyRLError, ValueError):
+    """A computed number (a reward, a value, a fuzzy output) is NaN or infinite: the
+    message names the step and where the number came from.  Raised where it first appears,
+    so nothing unloadable is written."""

@@ -11,11 +11,11 @@ from fuzzyrl.fuzzy import CenterAverageSystem, LinguisticVariable, infer
 from fuzzyrl.rewards import FuzzyReward, FuzzyRewardVectorWrapper, FuzzyRewardWrapper
 
 
-def _upright_system() -> CenterAverageSystem:
+def _upright_system(top: float = 1.0) -> CenterAverageSystem:
     """Reward high when the pole angle (CartPole obs[2]) is near zero."""
     ang = LinguisticVariable.uniform("angle", -0.21, 0.21, ("neg", "zero", "pos"))
     vel = LinguisticVariable.uniform("ang_vel", -2.0, 2.0, ("neg", "zero", "pos"))
-    r = LinguisticVariable.uniform("reward", 0.0, 1.0, ("low", "mid", "high"))
+    r = LinguisticVariable.uniform("reward", 0.0, top, ("low", "mid", "high"))
     rules = [f"IF angle IS {a} AND ang_vel IS {v} THEN reward IS "
              f"{'high' if a == 'zero' and v == 'zero' else 'mid' if 'zero' in (a, v) else 'low'}"
              for a in ("neg", "zero", "pos") for v in ("neg", "zero", "pos")]
@@ -78,3 +78,22 @@ def test_vector_wrapper_batched_and_autoreset() -> None:
                 assert rewards[i] == pytest.approx(expect[i])
         prev_done = np.logical_or(term, trunc)
     assert saw_reset_step
+
+
+def test_an_overflowing_reward_stops_at_the_step_it_appears() -> None:
+    """Before: weight × output past the float range was returned as inf, silently."""
+    from fuzzyrl.errors import NonFiniteError
+
+    env = FuzzyRewardWrapper(gym.make("CartPole-v1"), _upright_system(10.0), {"angle": 2, "ang_vel": 3},
+                             mode="add", weight=1e308, source="upright.fcl")
+    env.reset(seed=0)
+    env.steps = 41
+    with pytest.raises(NonFiniteError, match=r"^step 42: reward from the fuzzy reward 'upright.fcl' is inf "
+                                             r"\(env reward 1 \+ weight 1e\+308 × output .* overflowed\)"):
+        env.step(0)
+    venv = FuzzyRewardVectorWrapper(gym.make_vec("CartPole-v1", num_envs=2), _upright_system(10.0),
+                                    {"angle": 2, "ang_vel": 3}, mode="add", weight=1e308)
+    venv.reset(seed=0)
+    with pytest.raises(NonFiniteError, match=r"^step 1, sub-env 0: reward from the fuzzy reward"):
+        venv.step(np.zeros(2, dtype=np.int64))
+

@@ -69,7 +69,8 @@ def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
                 raise ConfigError(f"reward.inputs.{k}: {exc}") from None
         return values
 
-    kwargs: dict[str, Any] = {"mode": reward["mode"], "weight": reward.get("weight", 1.0)}
+    kwargs: dict[str, Any] = {"mode": reward["mode"], "weight": reward.get("weight", 1.0),
+                              "source": Path(reward["fcl"]).name}
     if reward.get("output") is not None:
         kwargs["output"] = reward["output"]
     return FuzzyRewardWrapper(env, system, features=features, **kwargs)

@@ -16,6 +16,12 @@ A resumed run loads the newest complete checkpoint and continues; its final Q-ta
 ``metrics.csv`` are byte-identical to an uninterrupted run's.  ``summary.json`` is written
 last: its presence marks the run finished.
 
+Numbers are checked before anything is written: a NaN or infinite episode return or metric,
+or a learned array (Q-table, weights) holding one, stops the run after the chunk with a
+:class:`~fuzzyrl.errors.NonFiniteError` naming the step and the source (one
+``np.isfinite`` over each array per chunk, not per step), so the last checkpoint on disk
+stays loadable.  The fuzzy reward wrapper stops it earlier, at the step itself.
+
 The env and the learner are built by :mod:`fuzzyrl.experiments.build`; the loop drives any
 learner through the learner contract (:mod:`fuzzyrl.agents.contract`): ``learn`` in chunks,
 ``predict`` for evaluation, ``save``/``load`` for checkpoints.
@@ -35,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.errors import SaveFileError
+from fuzzyrl.errors import NonFiniteError, SaveFileError
 from fuzzyrl.experiments import checkpoint, store
 from fuzzyrl.experiments.build import build_agent, build_env, learn_options
 from fuzzyrl.experiments.config import ExperimentConfig
@@ -167,6 +173,8 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
         log_line(task.run_id, "started", task.quiet)
     resumed_at = None if ck is None else ck.checkpoint.timesteps
     budget = _Budget(cfg)
+    if hasattr(env, "reward_fn") and isinstance(getattr(env, "steps", None), int):
+        env.steps = agent.num_timesteps  # the fuzzy reward's errors name the run's step
     path_kw = learn_options(agent, cfg)
     events = _event_writer(cfg, folder, resumed_at)
     try:
@@ -197,12 +205,13 @@ def _learn_loop(
     """Learn chunk by chunk to the budget: a metric row after each chunk (evaluated when
     due), a checkpoint every ``checkpoint_every`` steps and at the end."""
     while not budget.done(agent):
-        t0 = agent.num_timesteps
+        t0, n_episodes = agent.num_timesteps, len(agent.episode_returns)
         target = budget.next_boundary(t0)
         agent.learn(
             total_timesteps=target - t0, total_episodes=budget.episodes_left(agent), **path_kw
         )
         t = agent.num_timesteps
+        check_finite(agent, t0, n_episodes, _reward_source(cfg))
         finished = budget.done(agent)
         due = finished or (budget.eval_every > 0 and t % budget.eval_every == 0)
         ev = None
@@ -215,6 +224,7 @@ def _learn_loop(
                 eval_seed(task.seed, t),
             )
         rows.append(metrics_row(agent, cfg, ev))
+        _check_row(rows[-1], t)
         if events is not None:
             events.scalars(t, {f"fuzzyrl/{k}": v for k, v in rows[-1].items() if k != "timesteps"})
         if finished or t % budget.every == 0:
@@ -223,6 +233,61 @@ def _learn_loop(
             progress(task.run_id, t - t0)
         if task.parent_pid is not None and os.getppid() != task.parent_pid:
             os._exit(1)  # the driver died (e.g. kill -9): stop, the checkpoint is on disk
+
+
+def _arrays(agent: Any) -> list[tuple[str, np.ndarray]]:
+    """The float arrays a learner holds, by attribute name (as :func:`state_digest` walks)."""
+    found: list[tuple[str, np.ndarray]] = []
+
+    def add(name: str, value: Any, depth: int) -> None:
+        if isinstance(value, np.ndarray) and value.dtype.kind in "fc":
+            found.append((name, value))
+        elif depth < 2 and isinstance(value, list | tuple):
+            for i, v in enumerate(value):
+                add(f"{name}[{i}]", v, depth + 1)
+        elif depth < 2 and hasattr(value, "__dict__") and not callable(value) and not hasattr(value, "step"):
+            for key, v in sorted(vars(value).items()):
+                add(f"{name}.{key}", v, depth + 1)
+
+    for key, value in sorted(vars(agent).items()):
+        if key != "env":
+            add(key, value, 0)
+    return found
+
+
+def _reward_source(cfg: ExperimentConfig) -> str:
+    r = cfg.reward
+    if r.get("kind") == "fuzzy":
+        return (f"the env's reward and the fuzzy reward {Path(r['fcl']).name!r} "
+                f"(mode {r.get('mode')}, weight {r.get('weight', 1.0):g})")
+    return f"the rewards of {cfg.env['id']}"
+
+
+def check_finite(agent: Any, t0: int, n_episodes: int = 0, source: str = "the rewards") -> None:
+    """Refuse a chunk (steps ``t0``..now) after which an episode return or a learned array
+    is NaN or infinite: a NonFiniteError naming the steps, the episode or the array, and
+    ``source`` (where the rewards came from)."""
+    t = agent.num_timesteps
+    returns = np.asarray(agent.episode_returns[n_episodes:], dtype=np.float64)
+    if returns.size and not np.isfinite(returns).all():
+        i = int(np.flatnonzero(~np.isfinite(returns))[0])
+        raise NonFiniteError(
+            f"steps {t0:,}..{t:,}: episode {n_episodes + i + 1:,} returned {returns[i]}: "
+            f"the sum of {source} overflowed the float range"
+        )
+    for name, arr in _arrays(agent):
+        if not np.isfinite(arr).all():
+            idx = np.unravel_index(int(np.flatnonzero(~np.isfinite(arr))[0]), arr.shape)
+            raise NonFiniteError(
+                f"steps {t0:,}..{t:,}: the agent's {name}{list(map(int, idx))} is {arr[idx]}: "
+                f"its updates from {source} overflowed the float range"
+            )
+
+
+def _check_row(row: dict[str, Any], t: int) -> None:
+    for name, value in row.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise NonFiniteError(f"step {t:,}: the metric {name} is {value}")
 
 
 def _checkpoint_loader(cfg: ExperimentConfig, env: Any, seed: int) -> Callable[[Path], Any]:

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from fuzzyrl.errors import NonFiniteError
 from fuzzyrl.savefile import atomic_write_bytes
 
 
@@ -41,8 +42,37 @@ def jsonable(obj: Any) -> Any:
     return _jsonable(obj)
 
 
-def write_json(path: str | Path, obj: Any) -> Path:
-    """Write ``obj`` as indented JSON (NumPy values converted, NaN as null)."""
+def _first_non_finite(obj: Any, where: str = "") -> tuple[str, float] | None:
+    """The key path and value of the first NaN or infinite float in ``obj`` (iterative)."""
+    stack = [(where, obj)]
+    while stack:
+        key, node = stack.pop()
+        if isinstance(node, Mapping):
+            stack.extend((f"{key}.{k}" if key else str(k), v) for k, v in reversed(list(node.items())))
+        elif isinstance(node, list | tuple):
+            stack.extend((f"{key}[{i}]", v) for i, v in reversed(list(enumerate(node))))
+        elif isinstance(node, np.ndarray) and node.dtype.kind in "fc" and not np.isfinite(node).all():
+            i = int(np.flatnonzero(~np.isfinite(node))[0])
+            return f"{key}[{i}]", float(node.flat[i])
+        elif isinstance(node, float | np.floating) and not math.isfinite(float(node)):
+            return key, float(node)
+    return None
+
+
+def write_json(path: str | Path, obj: Any, non_finite: str = "refuse") -> Path:
+    """Write ``obj`` as indented JSON (NumPy values and paths converted).
+
+    JSON has no NaN or infinity: by default (``non_finite="refuse"``) a NaN or infinite
+    float anywhere in ``obj`` raises :class:`~fuzzyrl.errors.NonFiniteError` naming the file
+    and the entry, and nothing is written.  ``non_finite="encode"`` writes NaN as ``null``
+    and infinities as the strings ``"inf"``/``"-inf"`` (a reproduction's censored times)."""
+    if non_finite not in ("refuse", "encode"):
+        raise ValueError(f"non_finite={non_finite!r}: use 'refuse' or 'encode'")
+    if non_finite == "refuse":
+        bad = _first_non_finite(obj)
+        if bad is not None:
+            raise NonFiniteError(f"{path}: {bad[0] or 'the value'} is {bad[1]}; "
+                                 "JSON holds finite numbers only, nothing was written")
     text = json.dumps(_jsonable(obj), indent=2, sort_keys=False, allow_nan=False)
     return atomic_write_bytes(path, (text + "\n").encode("utf-8"))
 

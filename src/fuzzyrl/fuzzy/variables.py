@@ -9,6 +9,12 @@ Takagi–Sugeno outputs use two extra term shapes that are not membership functi
 ``singleton`` (a constant, zero-order) and ``linear`` with parameters
 ``(c0, c1, ..., cn)`` meaning ``c0 + c1 x1 + ... + cn xn`` over the system's inputs in
 order (first-order).
+
+Every number of a variable (its range, its default, its terms' parameters) lies within
+±:data:`MAX_MAGNITUDE` (1e100).  Inference multiplies and sums such numbers over at most
+10⁶ universe points and a bounded number of rules; with this bound no product or sum can
+overflow a float, so a system that is accepted never yields NaN or infinity from its own
+arithmetic (a range of ±1e308 would make every Mamdani output NaN).
 """
 
 from __future__ import annotations
@@ -25,7 +31,10 @@ from numpy.typing import ArrayLike
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.fuzzy import membership
 
-__all__ = ["KEYWORDS", "LinguisticVariable", "Term", "check_name"]
+__all__ = ["KEYWORDS", "MAX_MAGNITUDE", "LinguisticVariable", "Term", "check_name"]
+
+#: The largest magnitude of any number in a variable (range, default, term parameter).
+MAX_MAGNITUDE = 1e100
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -66,6 +75,10 @@ class Term:
                 raise ConfigError(f"{where}: linear coefficients {self.params!r} must be finite")
         else:
             p = membership.check_params(self.shape, self.params, where)
+        big = [v for v in p if abs(v) > MAX_MAGNITUDE]
+        if big:
+            raise ConfigError(f"{where}: parameter {big[0]!r} is outside ±{MAX_MAGNITUDE:g} "
+                              "(larger numbers overflow the inference arithmetic)")
         object.__setattr__(self, "params", p)
 
     def __call__(self, x: ArrayLike) -> np.ndarray:
@@ -103,6 +116,9 @@ class LinguisticVariable:
             raise ConfigError(f"{where}: range ({low!r}, {high!r}) must be finite")
         if low >= high:
             raise ConfigError(f"{where}: range min {low!r} must be < max {high!r}")
+        if max(abs(low), abs(high)) > MAX_MAGNITUDE:
+            raise ConfigError(f"{where}: range ({low!r}, {high!r}) is outside ±{MAX_MAGNITUDE:g} "
+                              "(larger numbers overflow the inference arithmetic)")
         terms = tuple(self.terms)
         if not terms:
             raise ConfigError(f"{where}: needs at least one term")
@@ -118,8 +134,8 @@ class LinguisticVariable:
             default = float(default)
         except (TypeError, ValueError):
             raise ConfigError(f"{where}: default {self.default!r} is not a number") from None
-        if not math.isfinite(default):
-            raise ConfigError(f"{where}: default {default!r} must be finite")
+        if not math.isfinite(default) or abs(default) > MAX_MAGNITUDE:
+            raise ConfigError(f"{where}: default {default!r} must be finite and within ±{MAX_MAGNITUDE:g}")
         object.__setattr__(self, "low", low)
         object.__setattr__(self, "high", high)
         object.__setattr__(self, "terms", terms)

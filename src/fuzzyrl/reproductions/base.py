@@ -191,7 +191,7 @@ def run_registered(
         },
         "paper_vs_fuzzyrl": [asdict(c) for c in findings.comparisons],
     }
-    store.write_json(out_dir / "results.json", result)
+    store.write_json(out_dir / "results.json", result, non_finite="encode")  # censored times: "inf"
     return result
 
 

@@ -15,10 +15,18 @@ batch alike).  The reward is evaluated on the observation *after* the transition
 ``mode="replace"`` makes the fuzzy output the reward; ``mode="add"`` adds
 ``weight * fuzzy`` to the env's reward.  ``info["fuzzy_reward"]`` and
 ``info["env_reward"]`` record both parts.
+
+Non-finite numbers are refused where they appear: a fuzzy output that is NaN or infinite
+(a system whose ranges or terms overflow the arithmetic), or a combined reward that
+overflows (``weight × output`` past the float range), raises
+:class:`~fuzzyrl.errors.NonFiniteError` at that step, naming the step (counted in
+:attr:`FuzzyRewardWrapper.steps`), the source and the numbers.  The check is one
+``math.isfinite`` per step (one ``np.isfinite`` over the batch in the vector wrapper).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from typing import Any, SupportsFloat
 
@@ -26,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv, VectorWrapper
 
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ConfigError, NonFiniteError
 from fuzzyrl.fuzzy.inference import infer
 from fuzzyrl.fuzzy.systems import FuzzySystem
 from fuzzyrl.validation import as_finite_float, check_choice, check_int
@@ -40,10 +48,12 @@ MODES = ("replace", "add")
 class FuzzyReward:
     """``reward(obs, info=None)``: the fuzzy system's ``output`` at ``features(obs, info)``."""
 
-    def __init__(self, system: FuzzySystem, features: Features, output: str | None = None):
+    def __init__(self, system: FuzzySystem, features: Features, output: str | None = None,
+                 source: str | None = None):
         if not isinstance(system, FuzzySystem):
             raise ConfigError(f"FuzzyReward needs a fuzzy system, got {type(system).__name__}")
         self.system = system
+        self.source = str(source) if source is not None else system.name
         if output is None:
             if len(system.outputs) != 1:
                 raise ConfigError(f"system {system.name!r} has outputs "
@@ -67,13 +77,41 @@ class FuzzyReward:
                               "input name -> observation index")
 
     def __call__(self, obs: Any, info: Any = None) -> Any:
-        """The fuzzy reward: a float for one observation, an array for a batch."""
-        out = infer(self.system, self._features(obs, info))[self.output]
-        return out if isinstance(out, float) else np.asarray(out, dtype=np.float64)
+        """The fuzzy reward: a float for one observation, an array for a batch; a NaN or
+        infinite output raises NonFiniteError naming the system and the inputs."""
+        inputs = self._features(obs, info)
+        out = infer(self.system, inputs)[self.output]
+        if isinstance(out, float):
+            if not math.isfinite(out):
+                raise NonFiniteError(self._bad_output(out, inputs, None))
+            return out
+        arr = np.asarray(out, dtype=np.float64)
+        if not np.isfinite(arr).all():
+            bad = int(np.flatnonzero(~np.isfinite(arr))[0])
+            raise NonFiniteError(self._bad_output(float(arr.flat[bad]), inputs, bad))
+        return arr
+
+    def _bad_output(self, value: float, inputs: Mapping[str, Any], index: int | None) -> str:
+        def at(v: Any) -> str:
+            a = np.asarray(v, dtype=np.float64)
+            return f"{float(a.flat[index if a.size > 1 and index is not None else 0]):.6g}"
+
+        where = ", ".join(f"{k} = {at(v)}" for k, v in inputs.items())
+        item = "" if index is None else f" (batch item {index})"
+        return (f"the fuzzy reward {self.source!r}: output {self.output!r} is {value} at {where}{item} "
+                "(the system's ranges or terms overflow the float arithmetic)")
 
 
 def _combine(mode: str, weight: float, env_reward: Any, fuzzy: Any) -> Any:
     return fuzzy if mode == "replace" else env_reward + weight * fuzzy
+
+
+def _overflow(source: str, total: float, env_reward: float, weight: float, fuzzy: float) -> str:
+    """Why a combined reward is not finite (the parts were: the fuzzy part is checked first)."""
+    if not math.isfinite(env_reward):
+        return f"reward from the env is {env_reward} (before the fuzzy reward {source!r} was added)"
+    return (f"reward from the fuzzy reward {source!r} is {total} (env reward {env_reward:.6g} + "
+            f"weight {weight:.6g} × output {fuzzy:.6g} overflowed)")
 
 
 class FuzzyRewardWrapper(gym.Wrapper[Any, Any, Any, Any]):
@@ -86,24 +124,39 @@ class FuzzyRewardWrapper(gym.Wrapper[Any, Any, Any, Any]):
         output: the output variable to use (default: the only one).
         mode: ``"replace"`` or ``"add"``.
         weight: multiplier of the fuzzy part in ``"add"`` mode.
+        source: how errors name the reward (default: the system's name; the experiment
+            runner passes the FCL file's name).
+
+    ``steps`` counts the steps taken through the wrapper (a NonFiniteError names it; set it
+    to continue a count, as a resumed run does).
     """
 
     def __init__(self, env: gym.Env[Any, Any], system: FuzzySystem, features: Features,
-                 output: str | None = None, mode: str = "replace", weight: float = 1.0):
+                 output: str | None = None, mode: str = "replace", weight: float = 1.0,
+                 source: str | None = None):
         super().__init__(env)
-        self.reward_fn = FuzzyReward(system, features, output)
+        self.reward_fn = FuzzyReward(system, features, output, source)
         self.mode = check_choice("mode", mode, MODES, "FuzzyRewardWrapper")
         self.weight = as_finite_float("weight", weight, "FuzzyRewardWrapper")
+        self.steps = 0
 
     def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         """Step the env and compute the reward from the new observation."""
         obs, reward, terminated, truncated, info = self.env.step(action)
-        fuzzy = float(self.reward_fn(obs, info))
+        self.steps += 1
+        env_reward = float(reward)
+        try:
+            fuzzy = float(self.reward_fn(obs, info))
+        except ConfigError as exc:  # NonFiniteError included: name the step
+            raise type(exc)(f"step {self.steps:,}: {exc}") from None
+        total = float(_combine(self.mode, self.weight, env_reward, fuzzy))
+        if not math.isfinite(total):
+            raise NonFiniteError(f"step {self.steps:,}: "
+                                 f"{_overflow(self.reward_fn.source, total, env_reward, self.weight, fuzzy)}")
         info = dict(info)
-        info["env_reward"] = float(reward)
+        info["env_reward"] = env_reward
         info["fuzzy_reward"] = fuzzy
-        return obs, float(_combine(self.mode, self.weight, float(reward), fuzzy)), \
-            terminated, truncated, info
+        return obs, total, terminated, truncated, info
 
 
 class FuzzyRewardVectorWrapper(VectorWrapper):
@@ -116,11 +169,13 @@ class FuzzyRewardVectorWrapper(VectorWrapper):
     """
 
     def __init__(self, env: VectorEnv, system: FuzzySystem, features: Features,
-                 output: str | None = None, mode: str = "replace", weight: float = 1.0):
+                 output: str | None = None, mode: str = "replace", weight: float = 1.0,
+                 source: str | None = None):
         super().__init__(env)
-        self.reward_fn = FuzzyReward(system, features, output)
+        self.reward_fn = FuzzyReward(system, features, output, source)
         self.mode = check_choice("mode", mode, MODES, "FuzzyRewardVectorWrapper")
         self.weight = as_finite_float("weight", weight, "FuzzyRewardVectorWrapper")
+        self.steps = 0
         self._autoreset_mode = env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP)
         self._was_done = np.zeros(env.num_envs, dtype=bool)
 
@@ -133,6 +188,7 @@ class FuzzyRewardVectorWrapper(VectorWrapper):
     def step(self, actions: Any) -> tuple[Any, Any, Any, Any, dict[str, Any]]:
         """Step all sub-environments and compute their rewards in one batch."""
         obs, rewards, terminated, truncated, infos = self.env.step(actions)
+        self.steps += 1
         rewards = np.asarray(rewards, dtype=np.float64)
         source = obs
         done = np.logical_or(terminated, truncated)
@@ -140,15 +196,23 @@ class FuzzyRewardVectorWrapper(VectorWrapper):
             source = np.array(obs, copy=True)
             for i in np.nonzero(done)[0]:
                 source[i] = infos["final_obs"][i]
-        fuzzy = np.broadcast_to(np.asarray(self.reward_fn(source, infos), dtype=np.float64),
-                                rewards.shape).copy()
+        try:
+            raw = self.reward_fn(source, infos)
+        except ConfigError as exc:  # NonFiniteError included: name the step
+            raise type(exc)(f"step {self.steps:,}: {exc}") from None
+        fuzzy = np.broadcast_to(np.asarray(raw, dtype=np.float64), rewards.shape).copy()
         mask: np.ndarray = np.zeros(rewards.shape, dtype=bool)
         if self._autoreset_mode == AutoresetMode.NEXT_STEP:
             mask = self._was_done
             self._was_done = done.copy()
         fuzzy[mask] = 0.0
-        out = np.asarray(_combine(self.mode, self.weight, rewards, fuzzy), dtype=np.float64)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+            out = np.asarray(_combine(self.mode, self.weight, rewards, fuzzy), dtype=np.float64)
         out[mask] = rewards[mask]
+        if not np.isfinite(out).all():
+            i = int(np.flatnonzero(~np.isfinite(out))[0])
+            why = _overflow(self.reward_fn.source, float(out[i]), float(rewards[i]), self.weight, float(fuzzy[i]))
+            raise NonFiniteError(f"step {self.steps:,}, sub-env {i}: {why}")
         infos = dict(infos)
         infos["env_reward"] = rewards
         infos["fuzzy_reward"] = fuzzy
