@@ -28,6 +28,7 @@ import json
 import math
 import os
 import secrets
+import stat
 import zipfile
 import zlib
 from collections.abc import Mapping
@@ -122,6 +123,35 @@ def parse_json(data: bytes, where: str, limits: LoadLimits = DEFAULT_LIMITS) -> 
             f"{where} is nested deeper than the limit of {limits.json_depth} levels (LoadLimits.json_depth)"
         )
     return doc
+
+
+def read_regular_file(path: str | Path, limit: int, what: str = "file") -> bytes:
+    """The bytes of ``path`` if it is a regular file of at most ``limit`` bytes.
+
+    A FIFO, a device (``/dev/zero``), a socket or a folder is refused before anything is
+    read (the file is opened non-blocking, so a FIFO cannot hang the reader), and so is a
+    file larger than ``limit``; both are SaveFileError naming the path.  A missing or
+    unreadable file is an OSError as usual."""
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    fd = os.open(path, flags)
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise SaveFileError(f"{path}: the {what} is not a regular file (a folder, FIFO or device)")
+        if st.st_size > limit:
+            raise SaveFileError(f"{path}: the {what} is {st.st_size:,} bytes, more than the limit of {limit:,}")
+        chunks, size = [], 0
+        while size <= limit:
+            chunk = os.read(fd, min(1 << 20, limit + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        if size > limit:  # it grew while being read
+            raise SaveFileError(f"{path}: the {what} is more than the limit of {limit:,} bytes")
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
 
 
 def _member(name: str) -> zipfile.ZipInfo:

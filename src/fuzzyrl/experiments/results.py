@@ -2,18 +2,32 @@
 
 A run is any folder holding ``experiment.json`` (see :mod:`fuzzyrl.experiments.experiment`);
 its id is its path relative to the root (``cliff-sarsa`` or ``grid/alpha=0.1``).
+
+The store's files are read as untrusted input: each ``experiment.json`` and ``summary.json``
+must be a regular file of at most :data:`MAX_DOC_BYTES` bytes holding strict JSON (no
+``NaN``/``Infinity``, nesting at most 32 levels: :func:`fuzzyrl.savefile.parse_json`) whose
+entries have the types the tables use.  A folder whose files fail this is skipped with one
+warning line on stderr naming it and the reason (``fuzzyrl results: skipping RUN: ...``);
+the other runs are listed and the command exits 0.
 """
 
 from __future__ import annotations
 
-import json
+import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ConfigError, SaveFileError
+from fuzzyrl.savefile import parse_json, read_regular_file
 
 EXPERIMENT = "experiment.json"
+SUMMARY = "summary.json"
+#: The largest ``experiment.json`` or ``summary.json`` the reader accepts.
+MAX_DOC_BYTES = 16 * 2**20
+#: The most seeds an ``experiment.json`` may list.
+MAX_SEEDS = 100_000
 
 
 @dataclass
@@ -43,30 +57,92 @@ class RunInfo:
         return "complete" if done == n and self.summary is not None else f"partial {done}/{n}"
 
 
-def _read(path: Path) -> dict[str, Any] | None:
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _doc(path: Path) -> dict[str, Any]:
+    """``path`` read as a bounded, strict JSON object (SaveFileError otherwise)."""
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        data = read_regular_file(path, MAX_DOC_BYTES, "document")
+    except OSError as exc:
+        raise SaveFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    doc = parse_json(data, str(path))
+    if not isinstance(doc, dict):
+        raise SaveFileError(f"{path} holds a JSON {type(doc).__name__}, not an object")
+    return doc
+
+
+def _need(path: Path, doc: dict[str, Any], key: str, kinds: Any, what: str, optional: bool = True) -> Any:
+    if key not in doc and optional:
         return None
-    return data if isinstance(data, dict) else None
+    value = doc.get(key)
+    if not isinstance(value, kinds) or (isinstance(value, bool) and kinds is not bool):
+        raise SaveFileError(f"{path}: {key!r} is {type(value).__name__}, not {what}")
+    return value
 
 
-def find_runs(root: str | Path) -> list[RunInfo]:
-    """Every run under ``root``, sorted by id."""
+def read_experiment(path: Path) -> dict[str, Any]:
+    """A run's ``experiment.json``, its entries checked against the types the tables use."""
+    doc = _doc(path)
+    cfg = _need(path, doc, "config", dict, "an object")
+    seeds = _need(path, doc, "seeds", list, "a list")
+    if seeds is not None:
+        if len(seeds) > MAX_SEEDS:
+            raise SaveFileError(f"{path}: lists {len(seeds):,} seeds, more than the limit of {MAX_SEEDS:,}")
+        if not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds):
+            raise SaveFileError(f"{path}: 'seeds' must hold non-negative integers")
+    for key in ("git_commit", "created"):
+        _need(path, doc, key, (str, type(None)), "a string")
+    for key in ("env", "agent", "budget"):
+        if cfg is not None:
+            _need(path, cfg, key, dict, "an object")
+    budget = (cfg or {}).get("budget") or {}
+    for key in ("steps", "episodes"):
+        _need(path, budget, key, (int, type(None)), "an integer")
+    return doc
+
+
+def read_summary(path: Path) -> dict[str, Any]:
+    """A run's ``summary.json``: ``final`` maps metric names to ``{mean, std, ...}`` numbers."""
+    doc = _doc(path)
+    final = _need(path, doc, "final", dict, "an object")
+    for name, stat in (final or {}).items():
+        if not isinstance(stat, dict):
+            raise SaveFileError(f"{path}: final.{name} is {type(stat).__name__}, not an object")
+        for key in ("mean", "std"):
+            v = stat.get(key)
+            if v is not None and not _is_number(v):
+                raise SaveFileError(f"{path}: final.{name}.{key} is {type(v).__name__}, not a number")
+    return doc
+
+
+def warn_skipped(run_id: str, reason: str) -> None:
+    """The default report of a damaged run folder: one line on stderr."""
+    print(f"fuzzyrl results: skipping {run_id}: {' '.join(reason.split())}", file=sys.stderr, flush=True)
+
+
+def _load(folder: Path, run_id: str) -> RunInfo:
+    summary = folder / SUMMARY
+    return RunInfo(run_id, folder, read_experiment(folder / EXPERIMENT),
+                   read_summary(summary) if summary.exists() or summary.is_symlink() else None)
+
+
+def find_runs(root: str | Path, warn: Callable[[str, str], None] | None = warn_skipped) -> list[RunInfo]:
+    """Every run under ``root``, sorted by id.  A folder whose ``experiment.json`` or
+    ``summary.json`` is damaged is skipped and reported to ``warn(run id, reason)``."""
     base = Path(root)
     if not base.is_dir():
         raise ConfigError(f"--root {str(root)!r}: no such folder")
     runs = []
     for exp in sorted(base.rglob(EXPERIMENT)):
-        doc = _read(exp)
-        if doc is None:
-            continue
         folder = exp.parent
-        runs.append(
-            RunInfo(
-                folder.relative_to(base).as_posix(), folder, doc, _read(folder / "summary.json")
-            )
-        )
+        run_id = folder.relative_to(base).as_posix()
+        try:
+            runs.append(_load(folder, run_id))
+        except SaveFileError as exc:
+            if warn is not None:
+                warn(run_id, str(exc))
     return runs
 
 
@@ -79,17 +155,22 @@ def get_runs(root: str | Path, ids: list[str]) -> list[RunInfo]:
             out.append(known[rid])
             continue
         p = Path(rid)
-        doc = _read(p / EXPERIMENT)
-        if doc is None:
+        for folder in (Path(root) / rid, p):
+            if (folder / EXPERIMENT).exists():
+                try:
+                    out.append(_load(folder, rid))
+                except SaveFileError as exc:
+                    raise ConfigError(f"--compare {rid!r}: {exc}") from None
+                break
+        else:
             raise ConfigError(
                 f"--compare {rid!r}: no such run under {root}; runs: {', '.join(known) or 'none'}"
             )
-        out.append(RunInfo(rid, p, doc, _read(p / "summary.json")))
     return out
 
 
 def _fmt(stat: Any) -> str:
-    if not isinstance(stat, dict) or stat.get("mean") is None:
+    if not isinstance(stat, dict) or not _is_number(stat.get("mean")):
         return "–"
     mean, std = stat["mean"], stat.get("std") or 0.0
     return f"{mean:.4g} ± {std:.2g}"
