@@ -20,6 +20,7 @@ import fuzzyrl.agents  # noqa: F401  (registers every learner)
 import fuzzyrl.agents.active_perception  # noqa: F401
 import fuzzyrl.agents.multiple_models  # noqa: F401
 from fuzzyrl.agents.contract import UPDATE_SIGNATURES, Learner
+from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.registry import AGENTS, agent_class
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments.runner import state_digest
@@ -68,6 +69,28 @@ def test_learn_save_load_continue_equals_never_stopping(name: str, tmp_path: Pat
     assert loaded.get_parameters() == first.get_parameters()
     loaded.learn(total_timesteps=steps)
     assert _numbers(loaded) == _numbers(straight)
+
+
+@pytest.mark.parametrize("per_step", [False, True])
+@pytest.mark.parametrize("name", NAMES)
+def test_load_with_a_fresh_env_then_learn_starts_a_fresh_episode(name: str, per_step: bool, tmp_path: Path) -> None:
+    """The README's ``Agent.load(path, env=gym.make(...))`` then ``learn()``: the fresh env is
+    taken as ``set_env`` takes it (the episode in progress dropped, a reset seeded from the
+    learner's seed).  Before: ResetNeeded for most learners, a TypeError for FQL."""
+    cls = agent_class(name)
+    if per_step and not issubclass(cls, CompiledLoopAgent):
+        pytest.skip("one loop only")
+    kw = {"fast_path": False} if per_step else {}
+    steps = LEARNERS[name][2]
+    first = _build(name)
+    first.learn(total_timesteps=steps + 7, **kw)  # stopped inside an episode
+    path = first.save(tmp_path / f"{name}.zip")
+    loaded = cls.load(path, env=make_env(name))
+    loaded.learn(total_timesteps=steps, **kw)
+    first.set_env(make_env(name))
+    first.learn(total_timesteps=steps, **kw)
+    assert loaded.num_timesteps == 2 * steps + 7
+    assert _numbers(loaded) == _numbers(first)
 
 
 @pytest.mark.parametrize("name", NAMES)

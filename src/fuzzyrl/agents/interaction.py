@@ -4,7 +4,8 @@
 ``total_episodes``, or both, whichever ends first), the callback protocol, the progress bar,
 the step and episode bookkeeping (``num_timesteps``, ``episode_returns``,
 ``episode_lengths``) and continuing where the last call stopped.  It also owns the env:
-the first reset is seeded from the learner's seed, ``set_env``/``get_env`` swap it, and
+the first reset is seeded from the learner's seed, ``set_env``/``get_env`` swap it (a
+fresh env, one never reset, is treated as ``set_env`` would: see :func:`env_needs_reset`), and
 :meth:`~InteractiveAgent.check_spaces` refuses a world the learner cannot handle, naming
 the space and what the learner :attr:`~InteractiveAgent.accepts`.  A learner supplies:
 
@@ -24,6 +25,9 @@ from __future__ import annotations
 
 from typing import Any, ClassVar, Self
 
+import gymnasium as gym
+from gymnasium.wrappers import OrderEnforcing
+
 from fuzzyrl import validation as v
 from fuzzyrl.agents.callbacks import BaseCallback, make_callback
 from fuzzyrl.agents.exploration import RandomStream
@@ -32,6 +36,24 @@ from fuzzyrl.agents.seeding import AgentSeeds, make_seeds
 from fuzzyrl.errors import ConfigError
 
 UNLIMITED = 2**62
+
+
+def env_needs_reset(env: Any) -> bool:
+    """Whether ``env`` has never been reset, so it cannot continue an episode: an
+    ``OrderEnforcing`` wrapper in its chain (``gym.make`` adds one) says it has not been
+    reset, or, without one, the unwrapped Gymnasium env has not created its random
+    generator yet (``reset`` creates it).  A learner loaded with such an env starts a fresh
+    episode instead of stepping an env that is in no state."""
+    e = env
+    for _ in range(64):  # a wrapper chain, not a cycle
+        if isinstance(e, OrderEnforcing):
+            return not e.has_reset
+        inner = getattr(e, "env", None)
+        if inner is None or inner is e:
+            break
+        e = inner
+    base = getattr(env, "unwrapped", None)
+    return isinstance(base, gym.Env) and getattr(base, "_np_random", None) is None
 
 
 def bar_kind(progress_bar: bool, total_timesteps: int | None) -> str | None:
@@ -104,6 +126,10 @@ class InteractiveAgent:
             if reason is not None:
                 raise ConfigError(f"{where}: {reason}")
         self.env = env
+        self._drop_episode()
+
+    def _drop_episode(self) -> None:
+        """Forget the episode in progress; the next reset is seeded from the learner's seed."""
         self._leave()
         self._env_seeded = False
         self._ep_return, self._ep_len = 0.0, 0
@@ -141,6 +167,8 @@ class InteractiveAgent:
         return n, max_eps, make_callback(callback)
 
     def _run_chunks(self, n: int, max_eps: int, cb: BaseCallback | None, bar: str | None) -> None:
+        if not self._needs_reset() and env_needs_reset(self.env):
+            self._drop_episode()  # e.g. load(path, env=gym.make(...)): as set_env(env) would
         if self._needs_reset():
             self._reset_env()
         if cb is not None:
