@@ -68,10 +68,13 @@ def tokenize(text: str, error: type[FuzzySyntaxError] = FuzzySyntaxError) -> lis
     pos, line, col = 0, 1, 1
     n = len(text)
     while pos < n:
+        opener = text[pos:pos + 2]
+        if opener in ("(*", "/*"):
+            close = "*)" if opener == "(*" else "*/"
+            if text.find(close, pos + 2) < 0:
+                raise error(f"unclosed comment opened at line {line}, column {col}", line, col, repr(close))
         m = _TOKEN.match(text, pos)
         if m is None:
-            if text.startswith("(*", pos) or text.startswith("/*", pos):
-                raise error("comment is never closed", line, col, "'*)' or '*/'")
             raise error(f"unexpected character {text[pos]!r}", line, col, "a token")
         kind = m.lastgroup or ""
         s = m.group()

@@ -43,7 +43,6 @@ def _show(file: str, out: Path) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     from fuzzyrl.fuzzy.fcl import read_fcl
     from fuzzyrl.fuzzy.library import builtin_path, list_builtin
@@ -61,13 +60,25 @@ def _show(file: str, out: Path) -> int:
         print(system.rules_text())
         for v in system.inputs + system.outputs:
             path = out / f"{system.name}_{v.name}.png"
-            plot_variable(v).savefig(path, dpi=100)
-            plt.close("all")
+            _draw(lambda v=v: plot_variable(v), path, f"variable {v.name!r} over ({v.low:g} .. {v.high:g})")
             print(f"wrote {path}")
         if len(system.inputs) >= 2:
             for o in system.output_names:
                 path = out / f"{system.name}_surface_{o}.png"
-                plot_surface(system, output=o).savefig(path, dpi=100)
-                plt.close("all")
+                _draw(lambda o=o, s=system: plot_surface(s, output=o), path, f"the surface of {o!r}")
                 print(f"wrote {path}")
     return 0
+
+
+def _draw(make: Any, path: Path, what: str) -> None:
+    """Draw and save one picture; a range matplotlib cannot draw is a one-line ConfigError."""
+    import matplotlib.pyplot as plt
+
+    from fuzzyrl.errors import ConfigError
+
+    try:
+        make().savefig(path, dpi=100)
+    except (ValueError, OverflowError, ZeroDivisionError) as exc:
+        raise ConfigError(f"cannot draw {what}: {' '.join(str(exc).split())[:200]}") from None
+    finally:
+        plt.close("all")

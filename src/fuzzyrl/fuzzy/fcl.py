@@ -58,6 +58,8 @@ from fuzzyrl.fuzzy.variables import LinguisticVariable, Term
 __all__ = ["FCLSyntaxError", "parse_fcl", "read_fcl", "write_fcl"]
 
 DEFAULT_RESOLUTION = 201
+#: The largest FCL text read (bytes of a file, characters of a string).
+MAX_FCL_BYTES = 4 * 2**20
 
 
 class FCLSyntaxError(FuzzySyntaxError):
@@ -442,6 +444,10 @@ def parse_fcl(text: str, *, source: str | None = None,
               out_of_range: str = "clip") -> FuzzySystem | dict[str, FuzzySystem]:
     """Read FCL ``text`` (never a path: nothing is opened); ``source`` names where the text
     came from in error messages (``source:line:column: ...``).  See :func:`read_fcl`."""
+    if len(text) > MAX_FCL_BYTES:
+        exc = FCLSyntaxError(f"the text is {len(text):,} characters, more than the limit of "
+                             f"{MAX_FCL_BYTES:,} (MAX_FCL_BYTES)", 1, 1, "a smaller file")
+        raise exc if source is None else exc.at(source)
     try:
         try:
             systems = _Parser(text).file()
@@ -478,8 +484,18 @@ def _source_text(source: str | os.PathLike[str]) -> tuple[str, str | None]:
 
 
 def _read_path(path: Path) -> str:
+    """The text of an FCL file: a regular file (not a FIFO or device, which are refused
+    before reading) of at most :data:`MAX_FCL_BYTES` bytes of UTF-8."""
+    from fuzzyrl.errors import SaveFileError
+    from fuzzyrl.savefile import read_regular_file
+
     try:
-        return path.read_text(encoding="utf-8")
+        return read_regular_file(path, MAX_FCL_BYTES, "FCL file").decode("utf-8")
+    except SaveFileError as exc:
+        reason = str(exc).removeprefix(f"{path}: ")
+        raise FCLSyntaxError(f"cannot read {str(path)!r}: {reason} (MAX_FCL_BYTES)" if "limit" in reason
+                             else f"cannot read {str(path)!r}: {reason}", 1, 1, "a readable FCL file",
+                             str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise FCLSyntaxError(f"cannot read {str(path)!r}: {exc}", 1, 1, "a readable FCL file",
                              str(path)) from None

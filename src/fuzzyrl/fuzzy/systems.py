@@ -25,6 +25,13 @@ refused with a :class:`~fuzzyrl.errors.ConfigError` (``"raise"``); NaN is always
 
 A definition is frozen and validated at construction; errors name the offending rule,
 variable or term.
+
+Sizes are bounded as products, so a small file cannot ask for unbounded work or memory
+(each limit is named in its error): at most :data:`MAX_VARIABLES` variables,
+:data:`MAX_TERMS` terms per variable (:mod:`fuzzyrl.fuzzy.variables`), :data:`MAX_RULES`
+rules, :data:`MAX_RULE_CELLS` for rules × (inputs + outputs) (the compiled rule tables) and,
+for a Mamdani system, :data:`MAX_MAMDANI_SAMPLES` for ``resolution`` × the output terms
+(the sampled consequent sets, 8 bytes each, kept for every call).
 """
 
 from __future__ import annotations
@@ -38,6 +45,10 @@ from fuzzyrl.fuzzy.variables import LinguisticVariable, check_name
 from fuzzyrl.validation import check_choice, check_int
 
 __all__ = [
+    "MAX_MAMDANI_SAMPLES",
+    "MAX_RULES",
+    "MAX_RULE_CELLS",
+    "MAX_VARIABLES",
     "AND_METHODS",
     "CenterAverageSystem",
     "DEFUZZIFICATION",
@@ -53,6 +64,15 @@ IMPLICATIONS = ("min", "prod")
 AGGREGATIONS = ("max", "sum", "bsum", "nsum")
 DEFUZZIFICATION = ("centroid", "bisector", "mom", "som", "lom")
 OUT_OF_RANGE = ("clip", "raise")
+
+#: The most input and output variables of one system, together.
+MAX_VARIABLES = 64
+#: The most rules of one system.
+MAX_RULES = 100_000
+#: The most rules × (inputs + outputs) of one system (the compiled rule tables' cells).
+MAX_RULE_CELLS = 2_000_000
+#: The most ``resolution`` × output terms of a Mamdani system (sampled membership values).
+MAX_MAMDANI_SAMPLES = 2_000_000
 
 
 def _as_rule(r: Any, i: int) -> Rule:
@@ -90,6 +110,17 @@ class FuzzySystem:
             raise ConfigError(f"{where}: needs at least one input variable")
         if not outputs:
             raise ConfigError(f"{where}: needs at least one output variable")
+        n_vars = len(inputs) + len(outputs)
+        if n_vars > MAX_VARIABLES:
+            raise ConfigError(f"{where}: has {n_vars} variables, more than the limit of "
+                              f"{MAX_VARIABLES} (MAX_VARIABLES)")
+        if len(rules) > MAX_RULES:
+            raise ConfigError(f"{where}: has {len(rules):,} rules, more than the limit of "
+                              f"{MAX_RULES:,} (MAX_RULES)")
+        if len(rules) * n_vars > MAX_RULE_CELLS:
+            raise ConfigError(f"{where}: {len(rules):,} rules × {n_vars} variables = "
+                              f"{len(rules) * n_vars:,}, more than the limit of {MAX_RULE_CELLS:,} "
+                              "(MAX_RULE_CELLS)")
         seen: set[str] = set()
         for v in inputs + outputs:
             if not isinstance(v, LinguisticVariable):
@@ -183,6 +214,12 @@ class MamdaniSystem(FuzzySystem):
         check_choice("defuzzification", self.defuzzification, DEFUZZIFICATION, where)
         object.__setattr__(self, "resolution",
                            check_int("resolution", self.resolution, 2, 1_000_000, where))
+        n_terms = sum(len(v.terms) for v in self.outputs)
+        if self.resolution * n_terms > MAX_MAMDANI_SAMPLES:
+            raise ConfigError(f"{where}: resolution {self.resolution:,} × {n_terms} output terms = "
+                              f"{self.resolution * n_terms:,} samples, more than the limit of "
+                              f"{MAX_MAMDANI_SAMPLES:,} (MAX_MAMDANI_SAMPLES); lower the RESOLUTION "
+                              "or use fewer output terms")
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,8 @@ Every number of a variable (its range, its default, its terms' parameters) lies 
 ±:data:`MAX_MAGNITUDE` (1e100).  Inference multiplies and sums such numbers over at most
 10⁶ universe points and a bounded number of rules; with this bound no product or sum can
 overflow a float, so a system that is accepted never yields NaN or infinity from its own
-arithmetic (a range of ±1e308 would make every Mamdani output NaN).
+arithmetic (a range of ±1e308 would make every Mamdani output NaN).  A variable has at
+most :data:`MAX_TERMS` (1000) terms.
 """
 
 from __future__ import annotations
@@ -31,10 +32,12 @@ from numpy.typing import ArrayLike
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.fuzzy import membership
 
-__all__ = ["KEYWORDS", "MAX_MAGNITUDE", "LinguisticVariable", "Term", "check_name"]
+__all__ = ["KEYWORDS", "MAX_MAGNITUDE", "MAX_TERMS", "LinguisticVariable", "Term", "check_name"]
 
 #: The largest magnitude of any number in a variable (range, default, term parameter).
 MAX_MAGNITUDE = 1e100
+#: The most terms of one variable.
+MAX_TERMS = 1000
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -122,6 +125,8 @@ class LinguisticVariable:
         terms = tuple(self.terms)
         if not terms:
             raise ConfigError(f"{where}: needs at least one term")
+        if len(terms) > MAX_TERMS:
+            raise ConfigError(f"{where}: has {len(terms):,} terms, more than the limit of {MAX_TERMS} (MAX_TERMS)")
         index: dict[str, int] = {}
         for i, t in enumerate(terms):
             if not isinstance(t, Term):
