@@ -109,3 +109,19 @@ def test_registry_and_bad_input() -> None:
     with pytest.raises(ConfigError, match="q_init"):
         FuzzyQLearning(None, q_init="ones")
     assert math.isfinite(FuzzyQLearning(None).value(np.array([3.0, 0.1]))[0])
+
+
+def test_non_finite_inputs_and_td_errors_are_refused_before_q_changes() -> None:
+    """Before: a NaN observation fired no rule and silently acted on the default, and an
+    overflowing reward put inf/NaN into q (the agent could then not be saved and loaded)."""
+    from fuzzyrl.errors import NonFiniteError
+
+    agent = FuzzyQLearning(None, _tiny(), alpha=0.5, gamma=0.9, exploration="greedy", spread=0.25, seed=0)
+    with pytest.raises(NonFiniteError, match=r"^step 1: fuzzy Q-learning's inputs \[nan\] from the observation"):
+        agent.act(np.array([np.nan]))
+    _, choices, ws = agent.act(np.array([0.25]))
+    agent.update(choices, ws, 1e308, np.array([0.6]), terminated=False)
+    before = agent.q[0].copy()
+    with pytest.raises(NonFiniteError, match=r"^step 2: fuzzy Q-learning's TD error for output 'y' is inf"):
+        agent.update(choices, ws, 1.7e308, np.array([0.6]), terminated=False)
+    assert np.array_equal(agent.q[0], before) and np.isfinite(agent.q[0]).all()

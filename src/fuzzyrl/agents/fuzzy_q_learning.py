@@ -43,6 +43,7 @@ agent.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -59,7 +60,7 @@ from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
-from fuzzyrl.errors import ConfigError, FuzzyRLError
+from fuzzyrl.errors import ConfigError, FuzzyRLError, NonFiniteError
 from fuzzyrl.fuzzy import FuzzySystem, LinguisticVariable, SugenoSystem, Term, compile_system, load_builtin
 from fuzzyrl.fuzzy import membership as _mf
 from fuzzyrl.fuzzy.kernels import fire_strengths
@@ -276,6 +277,9 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
     def strengths(self, obs: Any) -> np.ndarray:
         """Raw rule firing strengths at observation ``obs`` (a new ``float64[m]``)."""
         x = np.asarray(obs, dtype=np.float64).reshape(-1)[self.inputs]
+        if not np.isfinite(x).all():  # NaN would fire nothing and silently become the default
+            raise NonFiniteError(f"step {self.num_timesteps + 1:,}: fuzzy Q-learning's inputs "
+                                 f"{np.array2string(x, threshold=8)} from the observation are not finite")
         return self.fis.strengths(x, np.zeros(self.m)).copy()
 
     def _weights(self, raw: np.ndarray) -> list[np.ndarray]:
@@ -344,6 +348,10 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         rows = np.arange(self.m)
         for o, (w, c) in enumerate(zip(weights, choices, strict=True)):
             td = float(reward) + self.gamma * v_next[o] - self.quality(w, c, o)
+            if not math.isfinite(td):  # refused before it reaches q, which stays loadable
+                raise NonFiniteError(f"step {self.num_timesteps + 1:,}: fuzzy Q-learning's TD error for output "
+                                     f"{self.system.output_names[o]!r} is {td} (reward {float(reward):.6g}): "
+                                     "the rewards' scale overflows the float range")
             self.q[o][rows, c] += alpha * td * w
             tds.append(td)
         return tds
