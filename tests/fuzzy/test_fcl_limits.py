@@ -45,7 +45,8 @@ def test_resolution_times_output_terms_is_bounded(n_terms: int, resolution: int)
 def test_a_system_at_the_limits_is_accepted() -> None:
     s = parse_fcl(_mamdani(2, 1_000_000))
     assert isinstance(s, systems.MamdaniSystem) and s.resolution == 1_000_000
-    assert parse_fcl(_mamdani(1000, 2_000)).resolution == 2_000
+    many = parse_fcl(_mamdani(1000, 2_000))
+    assert isinstance(many, systems.MamdaniSystem) and many.resolution == 2_000
 
 
 def test_terms_per_variable_and_number_of_variables_are_bounded() -> None:

@@ -210,9 +210,9 @@ class FuzzyRewardVectorWrapper(VectorWrapper):
             out = np.asarray(_combine(self.mode, self.weight, rewards, fuzzy), dtype=np.float64)
         out[mask] = rewards[mask]
         if not np.isfinite(out).all():
-            i = int(np.flatnonzero(~np.isfinite(out))[0])
-            why = _overflow(self.reward_fn.source, float(out[i]), float(rewards[i]), self.weight, float(fuzzy[i]))
-            raise NonFiniteError(f"step {self.steps:,}, sub-env {i}: {why}")
+            k = int(np.flatnonzero(~np.isfinite(out))[0])
+            why = _overflow(self.reward_fn.source, float(out[k]), float(rewards[k]), self.weight, float(fuzzy[k]))
+            raise NonFiniteError(f"step {self.steps:,}, sub-env {k}: {why}")
         infos = dict(infos)
         infos["env_reward"] = rewards
         infos["fuzzy_reward"] = fuzzy
