@@ -235,12 +235,14 @@ def _learn_loop(
             os._exit(1)  # the driver died (e.g. kill -9): stop, the checkpoint is on disk
 
 
-def _arrays(agent: Any) -> list[tuple[str, np.ndarray]]:
-    """The float arrays a learner holds, by attribute name (as :func:`state_digest` walks)."""
+def held_arrays(agent: Any) -> list[tuple[str, np.ndarray]]:
+    """Every (non-object) array a learner holds, by attribute name: its own attributes, lists
+    of arrays and the arrays of objects it holds (such as a multiple-models block), two
+    levels deep; the env is not part of it."""
     found: list[tuple[str, np.ndarray]] = []
 
     def add(name: str, value: Any, depth: int) -> None:
-        if isinstance(value, np.ndarray) and value.dtype.kind in "fc":
+        if isinstance(value, np.ndarray) and value.dtype != object:
             found.append((name, value))
         elif depth < 2 and isinstance(value, list | tuple):
             for i, v in enumerate(value):
@@ -275,8 +277,8 @@ def check_finite(agent: Any, t0: int, n_episodes: int = 0, source: str = "the re
             f"steps {t0:,}..{t:,}: episode {n_episodes + i + 1:,} returned {returns[i]}: "
             f"the sum of {source} overflowed the float range"
         )
-    for name, arr in _arrays(agent):
-        if not np.isfinite(arr).all():
+    for name, arr in held_arrays(agent):
+        if arr.dtype.kind in "fc" and not np.isfinite(arr).all():
             idx = np.unravel_index(int(np.flatnonzero(~np.isfinite(arr))[0]), arr.shape)
             raise NonFiniteError(
                 f"steps {t0:,}..{t:,}: the agent's {name}{list(map(int, idx))} is {arr[idx]}: "
@@ -326,21 +328,9 @@ def state_digest(agent: Any) -> str:
     if isinstance(getattr(agent, "q_table", None), np.ndarray):
         return q_digest(agent.q_table)
     h = hashlib.sha256()
-
-    def add(name: str, value: Any, depth: int) -> None:
-        if isinstance(value, np.ndarray) and value.dtype != object:
-            h.update(f"{name}:{value.dtype}:{value.shape};".encode())
-            h.update(np.ascontiguousarray(value).tobytes())
-        elif depth < 2 and isinstance(value, list | tuple):
-            for i, v in enumerate(value):
-                add(f"{name}[{i}]", v, depth + 1)
-        elif depth < 2 and hasattr(value, "__dict__") and not callable(value) and not hasattr(value, "step"):
-            for key, v in sorted(vars(value).items()):
-                add(f"{name}.{key}", v, depth + 1)
-
-    for key, value in sorted(vars(agent).items()):
-        if key != "env":
-            add(key, value, 0)
+    for name, value in held_arrays(agent):
+        h.update(f"{name}:{value.dtype}:{value.shape};".encode())
+        h.update(np.ascontiguousarray(value).tobytes())
     return h.hexdigest()
 
 
