@@ -133,3 +133,15 @@ def test_an_opener_anywhere_without_a_closer_is_named_or_harmless(i: int, opener
             assert exc.reason == f"unclosed comment opened at line {line}, column {column}"
         else:
             assert "unexpected character '*'" not in exc.reason, exc.reason
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 40), st.sampled_from([2, 11, 201, 50_001, 100_000, 1_000_000]))
+def test_the_product_decides_not_the_factors(n_terms: int, resolution: int) -> None:
+    text = _mamdani(n_terms, resolution)
+    if n_terms * resolution <= systems.MAX_MAMDANI_SAMPLES:
+        s = parse_fcl(text)
+        assert isinstance(s, systems.MamdaniSystem) and s.resolution == resolution
+    else:
+        with pytest.raises(FCLSyntaxError, match="MAX_MAMDANI_SAMPLES"):
+            parse_fcl(text)
