@@ -143,3 +143,18 @@ def test_any_mutation_of_a_store_file_lists_or_skips(store, tmp_path_factory, da
     from fuzzyrl.experiments.results import compare_table, list_table
 
     Console(file=io.StringIO(), width=140).print(list_table(runs), compare_table(runs))
+
+
+@pytest.mark.parametrize("damage", [b"timesteps,mean_return_last_k\n1000,abc\n", b"timesteps,episodes\n1000\n",
+                                    bytes(range(256)), b"timesteps,mean_return_last_k\n1000,-inf\n"])
+def test_compare_plot_skips_a_damaged_metrics_file(store, tmp_path, capsys, damage):
+    """Before: float('abc'), a short row or bad UTF-8 in one seed's metrics.csv was a traceback."""
+    root = tmp_path / "runs"
+    shutil.copytree(store, root)
+    (root / "a" / "seed-0" / "metrics.csv").write_bytes(damage)
+    png = tmp_path / "cmp.png"
+    capsys.readouterr()
+    code = main(["results", "--root", str(root), "--compare", "a", "b", "--plot", str(png)])
+    err = capsys.readouterr().err
+    assert code == 0 and png.stat().st_size > 1000, err
+    assert "skipping" in err and "a/seed-0" in err and "Traceback" not in err

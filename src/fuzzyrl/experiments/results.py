@@ -270,6 +270,30 @@ def compare_table(runs: list[RunInfo]) -> Any:
     return table
 
 
+def _metrics(path: Path, read: Callable[[Path], dict[str, list[Any]]],
+             warn: Callable[[str, str], None] | None = warn_skipped) -> dict[str, list[Any]] | None:
+    """A seed's ``metrics.csv`` for a figure, or ``None`` (reported to ``warn``) when it is not
+    a regular file of at most :data:`MAX_DOC_BYTES` bytes of equal-length numeric columns."""
+    import csv
+    import math
+    import stat
+
+    try:
+        st = path.stat()
+        if not stat.S_ISREG(st.st_mode) or st.st_size > MAX_DOC_BYTES:
+            raise SaveFileError(f"{path} is not a regular file of at most {MAX_DOC_BYTES:,} bytes")
+        cols = read(path)
+        lengths = {len(v) for v in cols.values()}
+        bad = [n for n, v in cols.items() if not all(x is None or (_is_number(x) and math.isfinite(x)) for x in v)]
+        if len(lengths) > 1 or bad:
+            raise SaveFileError(f"{path} has columns of different lengths or non-finite values ({', '.join(bad)})")
+    except (OSError, ValueError, IndexError, csv.Error, SaveFileError) as exc:  # UnicodeDecodeError: a ValueError
+        if warn is not None:
+            warn(path.parent.as_posix(), str(exc))
+        return None
+    return cols
+
+
 def plot_compare(
     runs: list[RunInfo],
     path: Path,
@@ -283,7 +307,7 @@ def plot_compare(
 
     curves = {}
     for r in runs:
-        ms = [read_metrics(p) for p in sorted(r.path.glob("seed-*/metrics.csv"))]
+        ms = [m for m in (_metrics(p, read_metrics) for p in sorted(r.path.glob("seed-*/metrics.csv"))) if m]
         curves[r.id] = [m for m in ms if y in m]
     if not any(curves.values()):
         raise ConfigError(f"none of the runs has finished seeds with metric {y!r} to plot")
