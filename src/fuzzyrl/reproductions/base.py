@@ -232,7 +232,7 @@ def run_registered(
         },
         "paper_vs_fuzzyrl": [c.to_json() for c in findings.comparisons],
     }
-    store.write_json(out_dir / "results.json", result)
+    store.write_json(out_dir / "results.json", result, non_finite="encode")  # censored times: "inf"
     return result
 
 
