@@ -31,8 +31,8 @@ def _wall(seed: int) -> FuzzyQLearning:
     return wall.controller(seed, "random", gymnasium.wrappers.TimeLimit(wall.ShapeCycle(wall.SHAPES), 120))
 
 
-def _avoid(seed: int) -> FuzzyQLearning:
-    return avoid.learner(avoid.make_env("obstacle_field"), seed)
+def _avoid(seed: int, credit: str | None = None) -> FuzzyQLearning:
+    return avoid.learner(avoid.make_env("obstacle_field"), seed, credit=credit)
 
 
 def _robot(agent: FuzzyQLearning) -> object:
@@ -58,6 +58,7 @@ CASES = {
     "goal, Boltzmann": lambda s: _goal(s, candidates="labels", exploration=Boltzmann(0.5)),
     "wall following, shapes in turn": _wall,
     "obstacles, goal-seeking blend": _avoid,
+    "obstacles, blend, credit by the learned share": lambda s: _avoid(s, "learned_share"),
 }
 
 
@@ -137,3 +138,23 @@ def test_the_shared_reductions_sum_in_index_order() -> None:
     w = np.array([1e16, 1.0, -1e16, 1.0])
     assert total(w) == ((1e16 + 1.0) - 1e16) + 1.0  # = 1.0, not a pairwise or compensated 2.0
     assert weighted_sum(w, np.ones(4)) == total(w)
+
+
+def test_credit_weights_the_update_by_the_learned_share() -> None:
+    a, b = _avoid(2, "learned_share"), _avoid(2)
+    a.learn(800, fast_path=False)
+    b.learn(800, fast_path=False)
+    assert not all(np.array_equal(x, y) for x, y in zip(a.q, b.q, strict=True))  # the weighting changes learning
+    agent = _avoid(0, "learned_share")
+    w = [np.full(agent.m, 1.0 / agent.m) for _ in agent.a]
+    c = [np.zeros(agent.m, dtype=np.int64) for _ in agent.a]
+    q0 = agent.q[0].copy()
+    agent._update_raw(c, w, -4.0, None, agent._credit_of({"learned_share": 0.0}))  # goal seeking steered alone
+    assert np.array_equal(agent.q[0], q0)
+    agent._update_raw(c, w, -4.0, None, agent._credit_of({"learned_share": 0.5}))
+    half = agent.q[0] - q0
+    agent.q[0][:] = q0
+    agent._update_raw(c, w, -4.0, None, agent._credit_of({}))  # no share reported: full credit
+    assert np.allclose(2.0 * half, agent.q[0] - q0) and half[:, 0].min() < 0.0
+    with pytest.raises(ConfigError, match="credit"):
+        agent._credit_of({"learned_share": 1.5})

@@ -17,8 +17,9 @@ from fuzzyrl.envs.robot import (
     RobotParams,
     RobotWallFollowing,
 )
-from fuzzyrl.envs.robot.geometry import arc, cast_rays, clearance, no_circles, no_segments, rectangle
+from fuzzyrl.envs.robot.geometry import arc, cast_rays, clearance, cone_distance, no_circles, no_segments, rectangle
 from fuzzyrl.envs.robot.rewards import goal_seeking_reward, obstacle_avoidance_reward, wall_following_reward
+from fuzzyrl.envs.robot.robot import DEFAULT_SENSOR_BEAM
 from fuzzyrl.envs.robot.sectors import sector_grid
 from fuzzyrl.errors import ConfigError
 
@@ -221,3 +222,42 @@ def test_pictures() -> None:
     out = text.render()
     assert "R" in out and "T" in out and "#" in out
     assert len(arc(0, 0, 1, 0, math.pi, 8)) == 8
+
+
+def test_collisions_count_contact_events_not_steps() -> None:
+    env = RobotWallFollowing("wall_straight")  # the paper ends only goal seeking at a collision
+    env.reset(options={"pose": (5.0, 2.25, -math.pi / 2)})  # facing the wall at y = 2, 0.05 m from it
+    for _ in range(3):  # pressing on the wall: one contact, three penalized steps
+        _, r, term, _, info = env.step(np.array([0.0, 0.4]))
+        assert info["collision"] and r == -2 and not term
+    assert info["collisions"] == 1
+    _, _, _, _, info = env.step(np.array([0.0, 0.0]))  # standing still: contact ends
+    assert not info["collision"] and info["collisions"] == 1
+    _, _, _, _, info = env.step(np.array([0.0, 0.4]))  # a new contact
+    assert info["collisions"] == 2
+    assert RobotObstacleAvoidance().terminate_on_collision is False
+    assert RobotGoalSeekingDiscrete().terminate_on_collision is True  # §III.A: "strikes the limits"
+
+
+def test_cone_sensor_is_the_nearest_obstacle_in_the_beam() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(40):  # random walls and discs around the origin, against a dense fan of rays
+        seg = rng.uniform(-3.0, 3.0, (6, 4))
+        circ = np.column_stack([rng.uniform(-3.0, 3.0, (4, 2)), rng.uniform(0.1, 0.6, 4)])
+        circ = circ[np.hypot(circ[:, 0], circ[:, 1]) > circ[:, 2] + 0.05]
+        axis, half = rng.uniform(-math.pi, math.pi), rng.uniform(0.02, math.pi / 4)
+        fan = np.linspace(axis - half, axis + half, 20001)
+        dense = cast_rays(np.zeros(2), fan, seg, circ, 5.0).min()
+        cone = cone_distance(np.zeros(2), axis, half, seg, circ, 5.0)
+        assert cone <= dense + 1e-12 and cone == pytest.approx(dense, abs=2e-3)
+    wall = np.array([[-5.0, 1.0, 5.0, 1.0]])  # y = 1: the ray straight up reads 1
+    assert cone_distance(np.zeros(2), math.pi / 2, 1e-9, wall, no_circles(), 5.0) == pytest.approx(1.0)
+    # a wall off the sensor's axis: one ray misses it, a 30° beam sees its near end
+    stub = np.array([[1.0, 0.4, 2.0, 0.4]])
+    assert cast_rays(np.zeros(2), np.zeros(1), stub, no_circles(), 5.0)[0] == 5.0
+    assert cone_distance(np.zeros(2), 0.0, math.radians(15), stub, no_circles(), 5.0) == pytest.approx(
+        0.4 / math.sin(math.radians(15)))
+    with pytest.raises(ConfigError, match="not both"):
+        RobotParams(sensor_rays=3, sensor_cone=0.3, sensor_beam=0.2)
+    assert RobotParams().sensor_beam == DEFAULT_SENSOR_BEAM
+    assert RobotParams(sensor_rays=3, sensor_cone=0.3).sensor_beam == 0

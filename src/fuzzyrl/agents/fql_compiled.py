@@ -47,8 +47,10 @@ KINDS: dict[type, int] = {RobotGoalSeeking: rk.GOAL, RobotWallFollowing: rk.WALL
 BLOCK = 1 << 15
 # kernel statuses
 DONE, EPISODE_END, NEED_DRAWS = 0, 1, 2
-# blend vector: on, near, far
-BL_ON, BL_NEAR, BL_FAR, BL_SHARE, BL_BLIND, BL_SIZE = 0, 1, 2, 3, 4, 5
+# blend vector: on, near, far, the goal share f, contact events with f = 1, credit (1: weight updates by 1 − f)
+BL_ON, BL_NEAR, BL_FAR, BL_SHARE, BL_BLIND, BL_CREDIT, BL_SIZE = 0, 1, 2, 3, 4, 5, 6
+#: the info key of GoalSeekingBlend's learned share, the one credit the kernel computes
+LEARNED_SHARE = "learned_share"
 
 
 # ---------------------------------------------------------------------- the shared reductions
@@ -223,9 +225,11 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
             f = mu0 * (1.0 - wt + wt * side)
             blend[BL_SHARE] = f
             steer, speed = f * goal + (1.0 - f) * steer, f * task[rk.TK_MAX_SPEED] + (1.0 - f) * speed
+        events = st[rk.ST_COLLISIONS]
         r, term = rk.robot_step(task, st, pose, path, steer, speed, seg, circ, offsets, scratch, obs)
-        if blend[BL_ON] != 0.0 and st[rk.ST_COLLIDED] != 0.0 and blend[BL_SHARE] >= 1.0:
+        if blend[BL_ON] != 0.0 and st[rk.ST_COLLISIONS] > events and blend[BL_SHARE] >= 1.0:
             blend[BL_BLIND] += 1.0
+        credit = 1.0 - blend[BL_SHARE] if blend[BL_ON] != 0.0 and blend[BL_CREDIT] != 0.0 else 1.0
         trunc = False
         if loop[3] >= 0:
             loop[2] += 1
@@ -251,7 +255,7 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
                 for i in range(m):
                     q_sa += w[o, i] * Q[o, i, c[o, i]]
                 td = r + gamma * v_next - q_sa
-                step = a_t * td
+                step = a_t * td * credit
                 for i in range(m):
                     Q[o, i, c[o, i]] = Q[o, i, c[o, i]] + step * w[o, i]
             loop[0] = t + 1
@@ -362,7 +366,7 @@ def _episode_watcher(cb: BaseCallback | None) -> bool:
     return kind.on_step is BaseCallback.on_step and kind._on_step is BaseCallback._on_step
 
 
-_AGENT_METHODS = ("strengths", "_weights", "_choose", "_act_raw", "_infer", "quality", "_update_raw")
+_AGENT_METHODS = ("strengths", "_weights", "_choose", "_act_raw", "_infer", "quality", "_update_raw", "_credit_of")
 
 
 def refusal(agent: Any, cb: BaseCallback | None, base: type) -> str | None:
@@ -377,6 +381,8 @@ def refusal(agent: Any, cb: BaseCallback | None, base: type) -> str | None:
     kinds = [agent.exploration.params()[0], float(agent.alpha.code)]
     if not all(k in SCHEDULE_KINDS for k in kinds):
         return "a schedule the compiled loop does not evaluate"
+    if agent.credit not in (None, LEARNED_SHARE):
+        return f"credit={agent.credit!r}: the compiled loop computes only {LEARNED_SHARE!r} (GoalSeekingBlend's)"
     if not _episode_watcher(cb):
         return "a callback that watches every step runs on the per-step path (one that only overrides " \
                "on_episode_end runs compiled)"
@@ -409,6 +415,7 @@ class _Packed:
         self.alpha[0] = agent.alpha.code
         self.alpha[1:] = agent.alpha.params()
         self.gamma = float(agent.gamma)
+        self.credit = float(agent.credit == LEARNED_SHARE)
         self.draws = 2 * m * int(np.sum(self.ncand > 1))
 
     def store(self, agent: Any) -> None:
@@ -422,6 +429,7 @@ def _run(pk: _Packed, world: RobotWorld, robot: Any, n: int, learning: bool, obs
     task, pose, path, seg, circ, offsets = world.constants(robot)
     st = rk.read_state(robot)
     blend = world.blend
+    blend[BL_CREDIT] = pk.credit
     g_i, g_f = world.goal_arrays
     limit = world.limit
     loop[2] = 0 if limit is None else limit._elapsed_steps

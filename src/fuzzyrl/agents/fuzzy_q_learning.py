@@ -16,7 +16,16 @@ strategy (ε-greedy by default, ties at random; only rules that fire draw); then
 * its quality (11)  ``Q(s, A) = Σ_i w_i(s) q[i, c_i]``
 * after the step    ``V(s') = Σ_i w_i(s') max_j q[i, j]`` (0 when s' is terminal)
 * TD error          ``δ = r + γ V(s') − Q(s, A)``
-* update            ``q[i, c_i] += α δ w_i(s)``
+* update            ``q[i, c_i] += α δ κ w_i(s)``
+
+``κ`` is the credit of the learned rules for the action taken: 1 by default; with
+``credit=KEY`` it is ``info[KEY]`` of the step (in ``[0, 1]``; missing: 1).  When the learned
+controller's output is only part of the action the env executes — the obstacle-avoidance blend
+of Cherroun & Boumehraz 2012 §III.C (:class:`~fuzzyrl.envs.robot.GoalSeekingBlend`) steers with
+``f·goal + (1 − f)·learned`` and reports ``info["learned_share"] = 1 − f`` — ``credit=
+"learned_share"`` updates the learned rules in proportion to their part in the action: with
+``f = 1`` they did not act and learn nothing from that step's reward.  This weighting is
+fuzzyrl's (the paper's Table II has none).
 
 With several outputs (steering and velocity) each output has its own candidates, choices
 and q table, all updated with the same reward.  After training :meth:`policy_system`
@@ -146,6 +155,8 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         learn_outputs: outputs whose conclusions are learned (default all).
         q_init: initial q (a float), or ``"random"`` for U(0, 0.01) draws.
         inputs: observation index of each system input (default 0, 1, …).
+        credit: an info key whose value (in [0, 1]) weights each step's update, e.g.
+            ``"learned_share"`` (see the module docstring), or None (full credit).
         seed: seeds the agent's generator and the env's first reset.
     """
 
@@ -169,6 +180,7 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         q_init: float | str = 0.0,
         inputs: Sequence[int] | None = None,
         seed: int | None = None,
+        credit: str | None = None,
     ) -> None:
         where = type(self).__name__
         self._init_interaction(env, seed, where)
@@ -188,6 +200,9 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         if isinstance(q_init, str) and q_init != "random":
             raise ConfigError(f"{where}: q_init={q_init!r}; use a number or 'random'")
         self.q_init: float | str = q_init if isinstance(q_init, str) else v.as_finite_float("q_init", q_init, where)
+        if credit is not None and (not isinstance(credit, str) or not credit):
+            raise ConfigError(f"{where}: credit={credit!r}; use None or the name of an info key (e.g. 'learned_share')")
+        self.credit = credit
         self.fis = FuzzyInputs(self.system)
         self.m = self.fis.n_rules
         self.inputs = self._input_map(inputs, where)
@@ -334,7 +349,7 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         return tds
 
     def _update_raw(self, choices: list[np.ndarray], weights: list[np.ndarray], reward: float,
-                    raw_next: np.ndarray | None) -> list[float]:
+                    raw_next: np.ndarray | None, credit: float = 1.0) -> list[float]:
         if raw_next is None:
             v_next = [0.0] * len(self.a)
         else:
@@ -344,7 +359,7 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         rows = np.arange(self.m)
         for o, (w, c) in enumerate(zip(weights, choices, strict=True)):
             td = float(reward) + self.gamma * v_next[o] - self.quality(w, c, o)
-            self.q[o][rows, c] += alpha * td * w
+            self.q[o][rows, c] += alpha * td * credit * w
             tds.append(td)
         return tds
 
@@ -378,9 +393,18 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         action, choices, ws = self._act_raw(self._raw_now, False)
         obs2, r, term, trunc, info = self.env.step(action)
         raw = self.strengths(obs2)
-        self._update_raw(choices, ws, float(r), None if term else raw)
+        self._update_raw(choices, ws, float(r), None if term else raw, self._credit_of(info))
         self._obs, self._raw_now = np.asarray(obs2, dtype=np.float64), raw
         return obs2, action, float(r), bool(term), bool(trunc), info
+
+    def _credit_of(self, info: Any) -> float:
+        """κ of a step (see the module docstring) from its info."""
+        if self.credit is None or not isinstance(info, Mapping) or self.credit not in info:
+            return 1.0
+        k = float(info[self.credit])
+        if not 0.0 <= k <= 1.0:
+            raise ConfigError(f"{type(self).__name__}: info[{self.credit!r}] = {k!r} is not a credit in [0, 1]")
+        return k
 
     # ------------------------------------------------------------------ the learned controller
     def best_conclusions(self) -> list[np.ndarray]:
@@ -439,6 +463,7 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
             "learn_outputs": list(self.learn_outputs),
             "q_init": self.q_init,
             "inputs": self.inputs.tolist(),
+            "credit": self.credit,
         }
 
     def _state_arrays(self) -> dict[str, np.ndarray]:
@@ -475,7 +500,7 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         return chk.build(lambda: cls(env, system=system, alpha=schedule_from_dict(alpha, str(chk.path)),
                                      gamma=get("gamma"), exploration=get("exploration"), candidates=cands,
                                      learn_outputs=get("learn_outputs"), q_init=get("q_init"), inputs=get("inputs"),
-                                     seed=seed, **build), cls.__name__)  # fmt: skip
+                                     seed=seed, credit=params.get("credit"), **build), cls.__name__)  # fmt: skip
 
     def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
         qs = [chk.finite(f"q_{k}", chk.array(arrays, f"q_{k}", self.a[k].shape)) for k in range(len(self.a))]

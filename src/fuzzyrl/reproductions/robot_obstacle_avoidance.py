@@ -65,10 +65,12 @@ def make_env(scene: str, robot: RobotParams | None = None) -> GoalSeekingBlend:
     return GoalSeekingBlend(gymnasium.wrappers.TimeLimit(world, MAX_STEPS))
 
 
-def learner(env: Any, seed: int) -> FuzzyQLearning:
+def learner(env: Any, seed: int, credit: str | None = "learned_share") -> FuzzyQLearning:
+    """FQL on the avoidance premises; ``credit="learned_share"`` (our default) weights each update by
+    the learned rules' part ``1 − f`` of the blended action, ``None`` is the unweighted ablation."""
     return FuzzyQLearning(env, "robot_obstacle_avoidance", alpha=0.1, gamma=0.9, exploration=EpsilonGreedy(0.1),
                           candidates={"steering": CONCLUSIONS}, learn_outputs=("steering",), q_init="random",
-                          seed=seed)
+                          seed=seed, credit=credit)
 
 
 def learned_turn(agent: FuzzyQLearning, obs: np.ndarray) -> str:

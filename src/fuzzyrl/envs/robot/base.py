@@ -11,7 +11,13 @@ obstacle by ``start_margin`` and, with a target, at least ``min_start_distance``
 or takes ``options={"pose": (x, y, heading)}``.  An episode terminates when the target is
 reached (``E_pos ≤ target_radius``) or on a collision when ``terminate_on_collision``
 (else the robot stays put and goes on).  The border of the field is a wall, so "striking
-the limits of its environment" is a collision.
+the limits of its environment" is a collision.  Cherroun & Boumehraz 2012 end an episode at a
+collision only for goal seeking (§III.A: it "finishes when the robot reached the target or
+strikes the limits"), so only the goal-seeking envs default to ``terminate_on_collision=True``.
+
+Collisions: ``collided`` says whether this step's move was blocked (eqs. 7, 12, 13 penalize
+every such step); ``collisions`` counts contact *events*, the steps that enter contact (blocked
+now, not blocked the step before), so a robot pressed against a wall for many steps counts one.
 
 Checkpoints: ``get_state()`` / ``set_state(state)`` give and take the pose, the path, the
 step and collision counters and the last readings as JSON-ready data (the generator is
@@ -159,8 +165,9 @@ class RobotEnv(WindowedEnv[Any, Any]):
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         steer, speed = self._command(action)
         e_pos0, e_ang0, d0 = self.e_pos, self.e_ang, self.distances
+        was = self.collided
         self.collided = self.body.move(steer, speed)
-        self.collisions += int(self.collided)
+        self.collisions += int(self.collided and not was)  # contact events: entering contact
         self.steps += 1
         self._record()
         self._measure()

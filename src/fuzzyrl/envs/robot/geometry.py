@@ -17,6 +17,14 @@ Ray–segment: ray ``p + t d`` (``|d| = 1``), segment ``a + u (b − a)``; with 
 ``w = a − p``, ``den = d × e``, ``t = (w × e) / den``, ``u = (w × d) / den``; a hit needs
 ``den ≠ 0``, ``t ≥ 0`` and ``0 ≤ u ≤ 1`` (parallel segments are not hit).
 Ray–circle: the smallest ``t ≥ 0`` with ``|p + t d − c| = r`` (from inside: the exit point).
+
+:func:`cone_distance` is a range sensor with a beam: the distance from the apex ``p`` to the
+nearest obstacle point inside the cone of half-angle ``h ≤ π/2`` about a direction (the
+intersection of two half-planes through ``p``).  A segment is clipped to the cone
+(Liang–Barsky on the two half-planes), then its point nearest ``p`` taken; for a disc, the
+nearest point of the disc is used when it lies in the cone, else the first hit along one of the
+cone's two edge rays (the distance is convex, so its minimum over disc ∩ cone lies on an edge
+when the free minimum is outside).  As ``h → 0`` it tends to the ray cast along the axis.
 """
 
 from __future__ import annotations
@@ -33,6 +41,7 @@ __all__ = [
     "arc",
     "cast_rays",
     "clearance",
+    "cone_distance",
     "no_circles",
     "no_segments",
     "point_segment_distances",
@@ -169,3 +178,73 @@ def clearance(point: np.ndarray, segments: np.ndarray, circles: np.ndarray) -> f
     """Distance from ``point`` to the nearest obstacle surface (negative inside a circle);
     ``inf`` in an empty world.  Compiled."""
     return float(_clearance(float(point[0]), float(point[1]), segments, circles))
+
+
+@numba.njit(cache=True, nogil=True)
+def _ray_circle(px: float, py: float, dx: float, dy: float, cx: float, cy: float,
+                r: float) -> float:  # pragma: no cover - compiled
+    """The first ``t ≥ 0`` at which the ray ``p + t d`` meets the circle, ``inf`` if never."""
+    ox = px - cx
+    oy = py - cy
+    b = dx * ox + dy * oy
+    disc = b * b - (ox * ox + oy * oy - r * r)
+    if disc < 0.0:
+        return math.inf
+    root = math.sqrt(disc)
+    t = -b - root
+    if t < 0.0:
+        t = -b + root
+    return t if t >= 0.0 else math.inf
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _clip(k: float, m: float, u0: float, u1: float) -> tuple[float, float]:  # pragma: no cover - compiled
+    """``[u0, u1]`` cut to where ``k + u m ≥ 0`` (empty: ``u0 > u1``)."""
+    if abs(m) <= _EPS:
+        return (u0, u1) if k >= 0.0 else (1.0, 0.0)
+    if m > 0.0:
+        return max(u0, -k / m), u1
+    return u0, min(u1, -k / m)
+
+
+@numba.njit(cache=True, nogil=True)
+def _cone(px: float, py: float, axis: float, half: float, seg: np.ndarray, circ: np.ndarray,
+          max_range: float) -> float:  # pragma: no cover - compiled
+    """See :func:`cone_distance`."""
+    b1 = axis - half  # the right edge: the cone lies to its left
+    b2 = axis + half  # the left edge: the cone lies to its right
+    n1x, n1y = -math.sin(b1), math.cos(b1)
+    n2x, n2y = math.sin(b2), -math.cos(b2)
+    best = max_range
+    for i in range(seg.shape[0]):
+        ax = seg[i, 0] - px
+        ay = seg[i, 1] - py
+        ex = seg[i, 2] - seg[i, 0]
+        ey = seg[i, 3] - seg[i, 1]
+        u0, u1 = _clip(n1x * ax + n1y * ay, n1x * ex + n1y * ey, 0.0, 1.0)
+        u0, u1 = _clip(n2x * ax + n2y * ay, n2x * ex + n2y * ey, u0, u1)
+        if u0 > u1:
+            continue
+        u = min(max(-(ax * ex + ay * ey) / (ex * ex + ey * ey), u0), u1)
+        best = min(best, math.hypot(ax + u * ex, ay + u * ey))
+    for i in range(circ.shape[0]):
+        cx = circ[i, 0] - px
+        cy = circ[i, 1] - py
+        if n1x * cx + n1y * cy >= 0.0 and n2x * cx + n2y * cy >= 0.0:
+            d = math.hypot(cx, cy) - circ[i, 2]
+        else:
+            d = min(_ray_circle(px, py, math.cos(b1), math.sin(b1), circ[i, 0], circ[i, 1], circ[i, 2]),
+                    _ray_circle(px, py, math.cos(b2), math.sin(b2), circ[i, 0], circ[i, 1], circ[i, 2]))
+        best = min(best, max(d, 0.0))
+    return best
+
+
+def cone_distance(origin: np.ndarray, axis: float, half_angle: float, segments: np.ndarray, circles: np.ndarray,
+                  max_range: float) -> float:
+    """Distance from ``origin`` to the nearest obstacle point within the cone of half-angle
+    ``half_angle`` (radians, in ``(0, π/2]``) about the direction ``axis``, ``max_range`` when
+    none is nearer (see the module docstring).  Compiled."""
+    if not 0.0 < half_angle <= math.pi / 2:
+        raise ConfigError(f"cone_distance: half_angle={half_angle!r} must be in (0, pi/2]")
+    return float(_cone(float(origin[0]), float(origin[1]), float(axis), float(half_angle), segments, circles,
+                       float(max_range)))

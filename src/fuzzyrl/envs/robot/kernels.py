@@ -25,7 +25,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from fuzzyrl.envs.robot.geometry import _cast, _clearance
+from fuzzyrl.envs.robot.geometry import _cast, _clearance, _cone
 
 GOAL, WALL, OBSTACLE = 0, 1, 2
 TWO_PI = 2.0 * math.pi
@@ -36,7 +36,7 @@ ST_STEPS, ST_COLLISIONS, ST_COLLIDED, ST_REACHED, ST_PATH_LEN, ST_SIZE = 5, 6, 7
 # task: the constants of one env
 (TK_KIND, TK_RADIUS, TK_DT, TK_MAX_SPEED, TK_MAX_STEER, TK_MAX_RANGE, TK_RAYS, TK_TARGET_X, TK_TARGET_Y,
  TK_HAS_TARGET, TK_TARGET_RADIUS, TK_TERMINATE, TK_ANGLE_TOL, TK_END_ONLY, TK_D_MIN, TK_SAFETY, TK_ONE_BOX,
- TK_BOX, TK_START_R, TK_MIN_START, TK_SIZE) = (*range(18), 23, 24, 25)
+ TK_BOX, TK_START_R, TK_MIN_START, TK_HALF_BEAM, TK_SIZE) = (*range(18), 23, 24, 25, 26)
 #: start attempts a compiled reset may need uniforms for (3 each) before it hands the reset to Python
 RESET_ATTEMPTS = 64
 #: observation length per task kind
@@ -69,10 +69,16 @@ def move(pose: np.ndarray, steer: float, speed: float, max_steer: float, max_spe
 
 @numba.njit(cache=True, nogil=True)
 def sense(pose: np.ndarray, offsets: np.ndarray, angles: np.ndarray, rays: np.ndarray, seg: np.ndarray,
-          circ: np.ndarray, max_range: float, radius: float, n_rays: int,
+          circ: np.ndarray, max_range: float, radius: float, n_rays: int, half_beam: float,
           out: np.ndarray) -> None:  # pragma: no cover - compiled
-    """``[d_front, d_right, d_left]`` into ``out``: the smallest ray of each sensor, from the
-    robot's edge, clipped to ``[0, max_range]``."""
+    """``[d_front, d_right, d_left]`` into ``out``: each sensor's nearest obstacle in its cone
+    of half-angle ``half_beam`` (> 0), else the smallest of its rays; from the robot's edge,
+    clipped to ``[0, max_range]``."""
+    if half_beam > 0.0:
+        for j in range(3):
+            d = _cone(pose[0], pose[1], pose[2] + offsets[j * n_rays], half_beam, seg, circ, max_range + radius)
+            out[j] = min(max(d - radius, 0.0), max_range)
+        return
     for k in range(offsets.shape[0]):
         angles[k] = offsets[k] + pose[2]
     _cast(pose[0], pose[1], angles, seg, circ, max_range + radius, rays)
@@ -160,10 +166,11 @@ def robot_step(task: np.ndarray, st: np.ndarray, pose: np.ndarray, path: np.ndar
         d0[j] = st[ST_D0 + j]
     e_pos0 = st[ST_EPOS]
     e_ang0 = st[ST_EANG]
+    was = st[ST_COLLIDED] != 0.0
     collided = move(pose, steer, speed, task[TK_MAX_STEER], task[TK_MAX_SPEED], task[TK_DT], task[TK_RADIUS],
                     seg, circ)
     st[ST_COLLIDED] = 1.0 if collided else 0.0
-    st[ST_COLLISIONS] += 1.0 if collided else 0.0
+    st[ST_COLLISIONS] += 1.0 if collided and not was else 0.0  # contact events: entering contact
     st[ST_STEPS] += 1.0
     n = int(st[ST_PATH_LEN])
     if n < path.shape[0]:
@@ -195,7 +202,7 @@ def measure(task: np.ndarray, st: np.ndarray, pose: np.ndarray, seg: np.ndarray,
     if int(task[TK_KIND]) != GOAL:
         n_off = offsets.shape[0]
         sense(pose, offsets, scratch[:n_off], scratch[n_off:2 * n_off], seg, circ, task[TK_MAX_RANGE],
-              task[TK_RADIUS], int(task[TK_RAYS]), st[ST_D0:ST_D0 + 3])
+              task[TK_RADIUS], int(task[TK_RAYS]), task[TK_HALF_BEAM], st[ST_D0:ST_D0 + 3])
 
 
 @numba.njit(cache=True, nogil=True)
@@ -241,7 +248,7 @@ def task_vector(env: Any, kind: int) -> np.ndarray:
     t = np.zeros(TK_SIZE)
     t[TK_KIND] = kind
     t[TK_RADIUS], t[TK_DT], t[TK_MAX_SPEED], t[TK_MAX_STEER] = p.radius, p.dt, p.max_speed, p.max_steer
-    t[TK_MAX_RANGE], t[TK_RAYS] = p.max_range, p.sensor_rays
+    t[TK_MAX_RANGE], t[TK_RAYS], t[TK_HALF_BEAM] = p.max_range, p.sensor_rays, p.half_beam
     if env.target is not None:
         t[TK_TARGET_X], t[TK_TARGET_Y], t[TK_HAS_TARGET] = env.target[0], env.target[1], 1.0
     t[TK_TARGET_RADIUS], t[TK_TERMINATE] = env.target_radius, float(env.terminate_on_collision)

@@ -63,8 +63,9 @@ class RobotObstacleAvoidance(RobotEnv):
     distance `safety` (0.5 m); 0 otherwise.
 
     ## Episode End
-    Terminated at the target (E_pos ≤ 0.4 m) or on a collision (unless
-    `terminate_on_collision=False`).  Registered with `max_episode_steps=400`.
+    Terminated at the target (E_pos ≤ 0.4 m); a collision ends the episode only with
+    `terminate_on_collision=True` (else the robot stays put and goes on; the paper ends only
+    goal seeking at a collision).  Registered with `max_episode_steps=400`.
 
     ## Information
     `{"pose": (x, y, heading), "collision": bool, "collisions": int, "E_pos": float,
@@ -76,7 +77,7 @@ class RobotObstacleAvoidance(RobotEnv):
     | `scenario` | `"obstacle_field"` | a scenario name or a `Scenario` with a target |
     | `safety` | 0.5 | m, eq. 13 |
     | `robot` | `None` | `RobotParams` (or a dict of its fields) |
-    | `terminate_on_collision` | `True` | |
+    | `terminate_on_collision` | `False` | end the episode at a collision |
     | `render_mode` | `None` | `"ansi"`, `"rgb_array"` or `"human"` (a pygame window) |
 
     ## References
@@ -93,6 +94,7 @@ class RobotObstacleAvoidance(RobotEnv):
     def __init__(self, scenario: str | Scenario = "obstacle_field", safety: float = 0.5,
                  render_mode: str | None = None, robot: RobotParams | dict[str, Any] | None = None,
                  **kwargs: Any) -> None:
+        kwargs.setdefault("terminate_on_collision", False)  # the paper ends only goal seeking at a collision
         super().__init__(scenario, render_mode, robot, **kwargs)
         p = self.params
         self.safety = v.check_range("safety", safety, 0.0, p.max_range, where="RobotObstacleAvoidance")
@@ -127,8 +129,10 @@ class GoalSeekingBlend(gym.ActionWrapper[Any, Any, Any]):
     """Fuse the learner's avoidance action with the goal-seeking fuzzy controller (see the
     module docstring).  ``goal_system`` defaults to the builtin ``robot_goal_seeking``
     rule base; ``near``/``far`` are the Far set's feet (Fig. 6, 0.4 and 1.0 m).
-    ``last_share`` is the goal controller's share ``f`` of the last action;
-    ``full_control_collisions`` counts the collisions of steps it steered alone (``f = 1``)."""
+    ``last_share`` is the goal controller's share ``f`` of the last action, and the step's info
+    gets ``"learned_share"``: ``1 − f``, the learned action's part in it (a learner may weight
+    its credit by it, e.g. ``FuzzyQLearning(credit="learned_share")``);
+    ``full_control_collisions`` counts the contact events of steps it steered alone (``f = 1``)."""
 
     def __init__(self, env: gym.Env[Any, Any], goal_system: Any = None, near: float = 0.4, far: float = 1.0) -> None:
         super().__init__(env)
@@ -146,9 +150,11 @@ class GoalSeekingBlend(gym.ActionWrapper[Any, Any, Any]):
         self.full_control_collisions = 0
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        before = int(self.env.unwrapped.collisions)
         obs, r, term, trunc, info = self.env.step(self.action(action))
-        if info.get("collision") and self.last_share >= 1.0:
+        if int(info["collisions"]) > before and self.last_share >= 1.0:
             self.full_control_collisions += 1
+        info["learned_share"] = 1.0 - self.last_share
         return obs, r, term, trunc, info
 
     def share(self, distances: np.ndarray, goal: float, max_steer: float) -> float:

@@ -13,11 +13,17 @@ obstacle is a **collision**: the robot stays where it was (with its new heading)
 is at most ``2·radius`` long (checked at construction), so no wall can be jumped over.
 
 Sensors (Cherroun & Boumehraz 2012 §III.B: "the distances between the robot and the obstacle in three
-directions"): front (0), right (−π/2) and left (+π/2) of the heading.  By default each is
-one ray along its direction, as the paper says; ``sensor_rays > 1`` makes each a cone of
-that many rays spread evenly over ``±sensor_cone`` about its direction (a wider sensor,
-e.g. ``sensor_rays=5, sensor_cone=π/4``), which reads the smallest ray distance.  Readings
-are measured from the robot's edge (ray distance − radius) and clipped to ``[0, max_range]``.
+directions"): front (0), right (−π/2) and left (+π/2) of the heading.  A range sensor has a
+beam: each sensor reads the nearest obstacle point inside a cone of full opening angle
+``sensor_beam`` (radians) about its direction, the apex at the robot's centre
+(:func:`~fuzzyrl.envs.robot.geometry.cone_distance`); ``sensor_beam=0`` is one ray along the
+direction.  The paper gives no beam width; the default :data:`DEFAULT_SENSOR_BEAM` is chosen
+from its own premises (Fig. 7a: the hand-written wall-following rules follow a straight wall;
+Fig. 7b: they collide at corners), measured over widths 0°, 10°, 20°, 30°, 45° by the
+wall-following reproduction (``docs/ROBOT.md``).  ``sensor_rays > 1`` instead makes each sensor
+that many rays spread evenly over ``±sensor_cone`` (reading the smallest; ``sensor_beam`` is
+then 0).  Readings are measured from the robot's edge (distance − radius) and clipped to
+``[0, max_range]``.
 
 The arithmetic of a step (move, sense, errors) is in :mod:`fuzzyrl.envs.robot.kernels`, shared
 with the compiled learner loops.
@@ -39,9 +45,11 @@ from fuzzyrl.envs.robot import kernels as _k
 from fuzzyrl.envs.robot.geometry import _clearance
 from fuzzyrl.errors import ConfigError
 
-__all__ = ["RobotParams", "wrap_angle"]
+__all__ = ["DEFAULT_SENSOR_BEAM", "RobotParams", "wrap_angle"]
 
 TWO_PI = 2.0 * math.pi
+#: each sensor's beam, full opening angle in radians (see the module docstring)
+DEFAULT_SENSOR_BEAM = math.radians(30.0)
 
 
 def wrap_angle(a: float) -> float:
@@ -60,6 +68,7 @@ class RobotParams:
     max_range: float = 2.0
     sensor_rays: int = 1
     sensor_cone: float = 0.0
+    sensor_beam: float | None = None
 
     def __post_init__(self) -> None:
         w = "RobotParams"
@@ -73,11 +82,22 @@ class RobotParams:
         if self.sensor_rays > 1 and self.sensor_cone == 0.0:
             raise ConfigError(f"{w}: sensor_rays={self.sensor_rays} rays need a cone: give sensor_cone > 0 "
                               "(radians either side of each sensor's direction)")
+        if self.sensor_beam is None:
+            object.__setattr__(self, "sensor_beam", DEFAULT_SENSOR_BEAM if self.sensor_rays == 1 else 0.0)
+        v.check_range("sensor_beam", self.sensor_beam, 0.0, math.pi, where=w)
+        if self.sensor_rays > 1 and self.sensor_beam:
+            raise ConfigError(f"{w}: sensor_beam={self.sensor_beam!r} with sensor_rays={self.sensor_rays}: use a "
+                              "beam (one cone per sensor) or rays, not both")
         if self.max_speed * self.dt > 2.0 * self.radius:
             raise ConfigError(
                 f"{w}: a step of max_speed*dt={self.max_speed * self.dt!r} m is longer than the robot's "
                 f"diameter 2*radius={2 * self.radius!r} m; walls could be jumped over — lower max_speed or dt"
             )
+
+    @property
+    def half_beam(self) -> float:
+        """Half the beam's opening angle (0: one ray, or the rays model)."""
+        return 0.5 * float(self.sensor_beam or 0.0)
 
     def ray_offsets(self) -> np.ndarray:
         """Ray directions relative to the heading, sensor by sensor (front, right, left):
@@ -115,7 +135,7 @@ class Body:
         p = self.p
         out = np.empty(3)
         _k.sense(self.pose, self._offsets, self._angles, self._rays, self.segments, self.circles, p.max_range,
-                 p.radius, p.sensor_rays, out)
+                 p.radius, p.sensor_rays, p.half_beam, out)
         return out
 
     def errors(self, target: tuple[float, float]) -> tuple[float, float]:

@@ -34,9 +34,9 @@ class RobotWallFollowing(RobotEnv):
     ## Description
     A disc robot (radius 0.2 m) starts beside a wall, the wall on its left (as the paper's
     Table III follows it), and should follow it without collision.  It senses the distance
-    to the nearest obstacle in three directions, front, right and left (one ray each by
-    default, as the paper; `robot=RobotParams(sensor_rays=5, sensor_cone=π/4)` for cones of
-    rays; range 2 m, measured from its edge) and chooses a steering angle and a velocity.
+    to the nearest obstacle in three directions, front, right and left (each a range sensor
+    with a beam, `RobotParams.sensor_beam`, default 30°; `sensor_beam=0` for one ray each;
+    range 2 m, measured from its edge) and chooses a steering angle and a velocity.
     Scenarios (`scenario`):
     `wall_straight`, `wall_corner` (convex corners), `wall_room` (concave corners),
     `wall_curved`, `wall_polygon` (see :mod:`fuzzyrl.envs.robot.worlds`).
@@ -56,8 +56,9 @@ class RobotWallFollowing(RobotEnv):
     Cherroun & Boumehraz 2012 eq. 12: −2 on a collision; −1 if any distance < `d_min` (0.25 m); 0 otherwise.
 
     ## Episode End
-    Terminated on a collision (unless `terminate_on_collision=False`, when the robot stays
-    put and goes on).  Registered with `max_episode_steps=400`.
+    Not at a collision by default (the robot stays put and goes on; the paper ends only goal
+    seeking at a collision): `terminate_on_collision=True` ends it there.  Registered with
+    `max_episode_steps=400`.
 
     ## Information
     `{"pose": (x, y, heading), "collision": bool, "collisions": int,
@@ -69,7 +70,7 @@ class RobotWallFollowing(RobotEnv):
     | `scenario` | `"wall_corner"` | a scenario name or a `Scenario` |
     | `d_min` | 0.25 | m, eq. 12 |
     | `robot` | `None` | `RobotParams` (or a dict of its fields) |
-    | `terminate_on_collision` | `True` | |
+    | `terminate_on_collision` | `False` | end the episode at a collision |
     | `render_mode` | `None` | `"ansi"`, `"rgb_array"` or `"human"` (a pygame window) |
 
     ## References
@@ -84,6 +85,7 @@ class RobotWallFollowing(RobotEnv):
 
     def __init__(self, scenario: str | Scenario = "wall_corner", d_min: float = 0.25, render_mode: str | None = None,
                  robot: RobotParams | dict[str, Any] | None = None, **kwargs: Any) -> None:
+        kwargs.setdefault("terminate_on_collision", False)  # the paper ends only goal seeking at a collision
         super().__init__(scenario, render_mode, robot, **kwargs)
         self.d_min = v.check_range("d_min", d_min, 0.0, self.params.max_range, where="RobotWallFollowing")
         self.observation_space = spaces.Box(0.0, self.params.max_range, shape=(3,), dtype=np.float64)
