@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fuzzyrl.envs.kick import RoboCupKickEnv, kick_features, kick_outcome_features
-from fuzzyrl.envs.kick.plans import PlanTable, enumerate_plans
+from fuzzyrl.envs.kick.plans import PlanTable, enumerate_plans, graded_conclusions
 from fuzzyrl.fuzzy import load_builtin
 from fuzzyrl.rewards import FuzzyReward
 
@@ -57,10 +57,33 @@ def test_every_plan_replays_on_the_env(plans: PlanTable) -> None:
         assert term and not trunc and info["success"] == plans.success[p] == (reward == 1.0)
 
 
+def test_the_default_rule_table_is_built_from_the_successful_plans(plans: PlanTable) -> None:
+    shipped = load_builtin("kick_reward")
+    labels = [t for r in shipped.rules for _, t in r.consequents]
+    assert graded_conclusions(plans, shipped, kick_features) == labels  # the file is the procedure's output
+    shares, base = plans.rule_success_shares(shipped, kick_features)
+    assert base == pytest.approx(plans.success[:, None].repeat(3, 1)[plans.actions >= 0].mean())
+    assert labels[2] == "Medium" and shares[2] > base  # a ball held behind: on the way of every 3-kick success
+    hand = load_builtin("kick_reward_hand")  # the hand-chosen table, kept as an ablation
+    assert [t for r in hand.rules for _, t in r.consequents][2] == "Low"
+    three = plans.success & (plans.length == 3)
+    assert three.sum() > 0 and np.all(np.abs(plans.info["angle"][three, 0]) > 90.0)
+
+
+def test_first_kick_informativeness(plans: PlanTable) -> None:
+    rows, good = plans.first_kicks()
+    assert len(rows) == 20 * 21 and good.sum() == 264  # every (start, first kick); 264 can still succeed
+    got = {name: plans.first_kick_informativeness(FuzzyReward(load_builtin(name), kick_features))["p_good_over_bad"]
+           for name in ("kick_reward", "kick_reward_hand")}
+    assert got["kick_reward"] == pytest.approx(0.6879, abs=1e-4)  # golden
+    assert got["kick_reward_hand"] == pytest.approx(0.5737, abs=1e-4)
+    assert plans.first_kick_informativeness(sparse)["p_good_over_bad"] == 0.5  # no first kick succeeds at once
+
+
 def test_the_default_fuzzy_reward_makes_the_task_optimal(plans: PlanTable) -> None:
     fuzzy = FuzzyReward(load_builtin("kick_reward"), kick_features)
-    assert plans.optimum_success(fuzzy) >= 0.9
-    assert plans.gain_optimal_success(fuzzy) >= 0.9
+    assert plans.optimum_success(fuzzy) == 1.0
+    assert plans.gain_optimal_success(fuzzy) == 1.0
     assert plans.optimum_success(sparse) == plans.gain_optimal_success(sparse) == 1.0
     # the ablation (fuzzyrl's first reward) makes one failing kick the best plan from several starts
     outcome = FuzzyReward(load_builtin("kick_reward_outcome"), kick_outcome_features)

@@ -67,8 +67,8 @@ END_FUNCTION_BLOCK
 
 
 def test_builtins_load_round_trip_and_evaluate() -> None:
-    assert list_builtin() == ["kick_reward", "kick_reward_outcome", "robot_goal_seeking", "robot_obstacle_avoidance",
-                              "robot_wall_following"]
+    assert list_builtin() == ["kick_reward", "kick_reward_hand", "kick_reward_outcome", "robot_goal_seeking",
+                              "robot_obstacle_avoidance", "robot_wall_following"]
     for name in list_builtin():
         s = load_builtin(name)
         assert read_fcl(write_fcl(s)) == s

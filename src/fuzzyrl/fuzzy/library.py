@@ -5,7 +5,8 @@ name                      what it is
 ========================  ===================================================================
 kick_reward               Zhai et al. 2009 §III: fuzzy reward of the RoboCup kick state (the ball's
                           distance and angle), center average (eq. 3), three triangular sets
-                          per variable
+                          per variable; its rule table built from the successful kick plans
+kick_reward_hand          ablation: the same sets with fuzzyrl's earlier hand-chosen rule table
 kick_reward_outcome       ablation: fuzzyrl's first kick reward, over each kick's outcome
                           (distance, speed error, direction error)
 robot_goal_seeking        Cherroun & Boumehraz 2012 §III.A: E_pos (S, M, B) × E_ang (NB, NS, Z, PS, PB) ->

@@ -16,7 +16,13 @@ intermediate kick that loses the ball — with the env's info at every step; the
 * :meth:`PlanTable.gain_optimal_success` — the same for the policy that maximizes the
   average reward over the whole stream of episodes (starts equally likely), i.e. R-learning's
   gain-optimal policy: Dinkelbach's iteration, each start choosing the plan that maximizes
-  ``total reward − ρ · length``.
+  ``total reward − ρ · length``;
+* :meth:`PlanTable.first_kick_informativeness` — whether a reward tells a first kick that can
+  still succeed from one that cannot: ``P(r(good) > r(bad))`` (ties count one half) over the
+  first kicks of all starts, "good" when some plan beginning with that kick succeeds;
+* :meth:`PlanTable.rule_success_shares` and :func:`graded_conclusions` — the procedure that
+  builds the default kick reward's rule table from the successful plans (stated in
+  ``kick_reward.fcl``'s header).
 """
 
 from __future__ import annotations
@@ -31,10 +37,13 @@ from fuzzyrl.envs.kick.env import RoboCupKickEnv, step_info
 from fuzzyrl.envs.kick.planner import kick_cycles
 from fuzzyrl.validation import check_int
 
-__all__ = ["PlanTable", "enumerate_plans"]
+__all__ = ["PlanTable", "enumerate_plans", "graded_conclusions"]
 
 Reward = Callable[[Any, dict[str, Any]], Any]
+Features = Callable[[Any, dict[str, Any]], dict[str, Any]]
 TIE = 1e-9
+#: a rule's grade from the share of successful plans through it (see :func:`graded_conclusions`)
+HIGH_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -88,6 +97,41 @@ class PlanTable:
 
     def _share(self, score: np.ndarray) -> float:
         return float(np.mean([self.success[b].mean() for b in self._best(score)]))
+
+    def first_kicks(self) -> tuple[np.ndarray, np.ndarray]:
+        """One row per (start, first action): the index of a plan beginning with it, and
+        whether some plan beginning with it succeeds (it "can still succeed")."""
+        key = self.start * (int(self.actions.max()) + 1) + self.actions[:, 0]
+        uniq, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        good = np.zeros(len(uniq), dtype=bool)
+        np.logical_or.at(good, inverse, self.success)
+        return first, good
+
+    def first_kick_informativeness(self, reward: Reward) -> dict[str, float]:
+        """``{"p_good_over_bad", "mean_good", "mean_bad", "good", "bad"}``: the probability that
+        a first kick that can still succeed earns more than one that cannot (ties one half,
+        pooled over the starts), the mean first-kick rewards of both and their counts."""
+        rows, good = self.first_kicks()
+        r = self.step_rewards(reward)[rows, 0]
+        g, b = r[good], r[~good]
+        wins = (g[:, None] > b[None, :]).mean() + 0.5 * (g[:, None] == b[None, :]).mean()
+        return {"p_good_over_bad": float(wins), "mean_good": float(g.mean()), "mean_bad": float(b.mean()),
+                "good": int(g.size), "bad": int(b.size)}
+
+    def rule_success_shares(self, system: Any, features: Features) -> tuple[np.ndarray, float]:
+        """Per rule of ``system``, the share of successful plans among the plan steps it fires on,
+        weighted by its firing strength at each step's ``features(obs, info)``; and the share
+        of successful plans over all steps (each step weighted 1)."""
+        from fuzzyrl.fuzzy import infer
+
+        valid = self.actions >= 0
+        x = features(self.obs[valid], {k: v[valid] for k, v in self.info.items()})
+        _, w = infer(system, {n: np.asarray(x[n], dtype=np.float64) for n in system.input_names},
+                     return_strengths=True)
+        ok = np.broadcast_to(self.success[:, None], valid.shape)[valid].astype(np.float64)
+        weight = w.sum(axis=0)
+        shares = np.where(weight > 0.0, (w * ok[:, None]).sum(axis=0) / np.maximum(weight, 1e-300), 0.0)
+        return shares, float(ok.mean())
 
     def best_plans(self, reward: Reward) -> list[list[tuple[int, ...]]]:
         """Per start, the action sequences of the best plans per step."""
@@ -149,3 +193,13 @@ def _table(n_starts: int, parts: list[tuple[np.ndarray, np.ndarray, dict[str, np
     obs = info.pop("obs")[order]
     return PlanTable(n_starts, start[order], actions[order], (actions >= 0).sum(axis=1)[order],
                      np.concatenate([p[3] for p in parts])[order], obs, {k: v[order] for k, v in info.items()})
+
+
+def graded_conclusions(plans: PlanTable, system: Any, features: Features) -> list[str]:
+    """The build procedure of the default kick reward's rule table (``kick_reward.fcl``): each
+    rule of ``system`` (its premises; its conclusions are ignored) is graded by the share ``s``
+    of successful plans through it (:meth:`PlanTable.rule_success_shares`) against the share
+    ``p`` over all plan steps: ``High`` when ``s ≥ 1/2``, ``Medium`` when ``p ≤ s < 1/2``, else
+    ``Low``.  Returns the conclusion label of each rule, in order."""
+    shares, base = plans.rule_success_shares(system, features)
+    return ["High" if s >= HIGH_SHARE else "Medium" if s >= base else "Low" for s in shares]
