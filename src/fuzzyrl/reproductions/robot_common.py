@@ -15,6 +15,7 @@ from fuzzyrl.agents.fuzzy_q_learning import FuzzyQLearning
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.experiments.plots import figure_axes, moving_average
 from fuzzyrl.experiments.store import save_figure
+from fuzzyrl.reproductions.base import Comparison
 
 #: fixed test starts of the goal-seeking tasks in the open field (target at (7, 7)): eight
 #: places 1.5 m or more from the border, four headings each
@@ -99,6 +100,11 @@ class GreedySuccess:
                     break
             self._passes[(k, level)] = failed <= allowed
         return self._passes[(k, level)]
+
+
+def outcomes(rows: Sequence[Comparison]) -> dict[str, str | None]:
+    """Each judged row's outcome by its quantity (a beam-sensitivity table's row)."""
+    return {r.quantity: None if r.verdict is None else r.verdict.outcome for r in rows if r.kind != "demo"}
 
 
 def plateau_episode(values: Sequence[float] | np.ndarray, window: int = 20, tolerance: float = 0.05) -> float:
