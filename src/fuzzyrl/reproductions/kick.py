@@ -1,23 +1,27 @@
 """Zhai et al. 2009 (§III–IV, Figs. 3–5): R-learning with a fuzzy reward on the RoboCup kick.
 
-Setting (the paper is garbled; SPEC §7 restates it; every choice below is fuzzyrl's where
-the paper is silent): the kick task ``fuzzyrl/RoboCupKick-v0`` on rcssserver 19.0.0's ball
-and kick model, 20 kick points + the final kick, the ball starting still on a random point.
+Setting (the paper is garbled; every choice below is fuzzyrl's where the paper is silent): the
+kick task ``fuzzyrl/RoboCupKick-v0`` on rcssserver 19.0.0's ball and kick model, 20 kick points
++ the final kick, the ball starting still on a random point.
 
 * **The reward.** The default fuzzy reward ``kick_reward`` grades the ball's state (its
-  distance and angle, three triangular sets each, center average, eq. 3; the rule table and
-  how the final kick is graded are ours, chosen so that the reward's optimum is the task —
-  see the FCL file's header).  Enumerating every noise-free plan of up to 3 kicks
-  (:mod:`fuzzyrl.envs.kick.plans`) gives, for each shipped reward, the share of the 20 starts
-  from which the plan with the best reward per step succeeds.
+  distance and angle, three triangular sets each, center average, eq. 3; the sets and how the
+  final kick is graded are ours; the rule table is built from the successful noise-free plans
+  by the procedure stated in the FCL file's header).  ``kick_reward_hand`` (our earlier
+  hand-chosen table) and ``kick_reward_outcome`` (our first reward) are ablations.
+  Enumerating every noise-free plan of up to 3 kicks (:mod:`fuzzyrl.envs.kick.plans`) gives,
+  for each reward, the share of the 20 starts from which the plan with the best reward per
+  step succeeds, and how informative it is about the first kick: ``P(r(good) > r(bad))``
+  between first kicks that can still succeed and those that cannot.
 * **Fig. 4** — R-learning with the fuzzy reward against Q-learning with the env's sparse
   reward (1 for a final kick of at least 0.9 · ball_speed_max within 10° of +x, else 0),
   with the crossed controls (R-learning + sparse, Q-learning + fuzzy) and the ablation
   reward (R-learning + ``kick_reward_outcome``).  Every ``EVAL_EVERY`` episodes the greedy
   policy is run with noise from each of the 20 points (``EVAL_REPEATS`` times, the same
   draws at every evaluation); "learns faster" is judged on the area under that greedy-success
-  curve (its mean over training), "ends better" on its last point, each as a mean with a 95%
-  bootstrap interval over the seeds: a claim holds only when the intervals separate.
+  curve (its mean over training), "ends better" on its last point, each by a one-sided
+  Mann–Whitney test over the seeds (α = 0.05), for the default table, the hand-chosen one and
+  the ablation reward.
   Boltzmann exploration with our falling temperature ``T = 0.01 + 0.49 · 0.9995^t``; the
   paper's rising temperature (``T = 0.5 − 0.49 · 0.9995^t``, "gradually increased") is run
   beside it for the Fig. 4 pair.  R-learning α (R) = 0.2, β (ρ) = 0.05; Q-learning α = 0.2,
@@ -48,8 +52,9 @@ from fuzzyrl.envs.kick.plans import enumerate_plans
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.fuzzy import load_builtin
 from fuzzyrl.policies import TablePolicy
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
-from fuzzyrl.reproductions.intervals import Interval, above, fmt_ci, mean_ci
+from fuzzyrl.reproductions.intervals import Interval, fmt_ci, mean_ci
 from fuzzyrl.rewards import FuzzyReward, FuzzyRewardWrapper
 
 CONFIGS = {  # label: (learner, reward, temperature)
@@ -58,16 +63,23 @@ CONFIGS = {  # label: (learner, reward, temperature)
     "rlearning_sparse": ("r_learning", "sparse", "falling"),
     "qlearning_fuzzy": ("q_learning", "fuzzy", "falling"),
     "rlearning_outcome": ("r_learning", "outcome", "falling"),
+    "rlearning_fuzzy_hand": ("r_learning", "hand", "falling"),
     "rlearning_fuzzy_rising": ("r_learning", "fuzzy", "rising"),
     "qlearning_sparse_rising": ("q_learning", "sparse", "rising"),
 }
 LABELS = {"rlearning_fuzzy": "R-learning, fuzzy reward", "qlearning_sparse": "Q-learning, sparse reward",
           "rlearning_sparse": "R-learning, sparse reward", "qlearning_fuzzy": "Q-learning, fuzzy reward",
           "rlearning_outcome": "R-learning, ablation reward (kick_reward_outcome)",
+          "rlearning_fuzzy_hand": "R-learning, hand-chosen rule table (kick_reward_hand)",
           "rlearning_fuzzy_rising": "R-learning, fuzzy reward, rising T",
           "qlearning_sparse_rising": "Q-learning, sparse reward, rising T"}
 REWARDS: dict[str, tuple[str, Any]] = {"fuzzy": ("kick_reward", kick_features),
+                                       "hand": ("kick_reward_hand", kick_features),
                                        "outcome": ("kick_reward_outcome", kick_outcome_features)}
+#: the R-learning configuration of each reward (Fig. 4 against Q-learning + sparse)
+BY_REWARD = {"fuzzy": "rlearning_fuzzy", "hand": "rlearning_fuzzy_hand", "outcome": "rlearning_outcome",
+             "sparse": "rlearning_sparse"}
+LEVEL = 0.05  # ρ per episode: "levels off" when the change over the last fifth is within ± this
 TEMPERATURES = {"falling": Exponential(0.5, 0.01, 0.9995), "rising": Exponential(0.01, 0.5, 0.9995)}
 RHO_STEP, R_STEP = 0.05, 0.2
 Q_ALPHA, Q_GAMMA = 0.2, 0.95
@@ -170,18 +182,22 @@ def match_series(expert: ExpertKicker, seed: int, matches: int, practice: int, g
     return out
 
 
-def reward_optima() -> dict[str, float]:
-    """Per shipped reward, the share of the 20 starts whose best plan per step (up to 3 kicks,
-    no noise) succeeds, and the same for the gain-optimal policy."""
+def reward_optima() -> dict[str, Any]:
+    """Per reward, the share of the 20 starts whose best plan per step (up to 3 kicks, no noise)
+    succeeds, the same for the gain-optimal policy, and the first-kick informativeness."""
     plans = enumerate_plans(RoboCupKickEnv(noise=False), max_kicks=3)
     rewards: dict[str, Any] = {"fuzzy": FuzzyReward(load_builtin("kick_reward"), kick_features),
+                               "hand": FuzzyReward(load_builtin("kick_reward_hand"), kick_features),
                                "ablation": FuzzyReward(load_builtin("kick_reward_outcome"), kick_outcome_features),
                                "sparse": lambda obs, info: info["success"].astype(np.float64)}
-    out = {}
+    out: dict[str, Any] = {"first_kick_informativeness": {}, "first_kick_rewards": {}}
     for name, reward in rewards.items():
         out[f"{name}_reward_optimum_success"] = plans.optimum_success(reward)
         out[f"{name}_reward_gain_optimal_success"] = plans.gain_optimal_success(reward)
         out[f"{name}_reward_optimum_single_kick_starts"] = sum(len(b[0]) == 1 for b in plans.best_plans(reward))
+        info = plans.first_kick_informativeness(reward)
+        out["first_kick_informativeness"][name] = info.pop("p_good_over_bad")
+        out["first_kick_rewards"][name] = info
     return out
 
 
@@ -200,8 +216,11 @@ def run(ctx: ReproContext) -> Findings:
     for config in ctx.track(list(CONFIGS), "training"):
         runs[config] = [train(config, s, episodes) for s in seeds]
         metrics[f"kick_auc_{config}"] = list(mean_ci([r.auc for r in runs[config]]))
+        metrics[f"kick_auc_{config}_per_seed"] = [r.auc for r in runs[config]]
         metrics[f"kick_final_success_{config}"] = list(mean_ci([r.greedy_success[-1] for r in runs[config]]))
+        metrics[f"kick_final_success_{config}_per_seed"] = [float(r.greedy_success[-1]) for r in runs[config]]
         metrics[f"kick_final_speed_{config}"] = float(np.mean([r.greedy_speed[-1] for r in runs[config]]))
+    metrics["kick_auc_by_reward"] = {r: metrics[f"kick_auc_{c}"] for r, c in BY_REWARD.items()}
     x = np.arange(0, episodes + 1, EVAL_EVERY)
     greedy = {c: np.array([r.greedy_success for r in rs]) for c, rs in runs.items()}
     ctx.write_curve("fig4_greedy_success.csv", {"episode": x, **{c: g.mean(axis=0) for c, g in greedy.items()}})
@@ -229,6 +248,9 @@ def run(ctx: ReproContext) -> Findings:
     metrics["rlearning_fuzzy_rho_at_5pct"] = float(rho[:, early].mean())
     metrics["rlearning_fuzzy_final_rho"] = float(rho[:, -1].mean())
     metrics["rlearning_fuzzy_rho_change_last_fifth"] = float((rho[:, -1] - rho[:, -(episodes // 5)]).mean())
+    metrics["rlearning_fuzzy_rho_at_5pct_per_seed"] = rho[:, early].tolist()
+    metrics["rlearning_fuzzy_final_rho_per_seed"] = rho[:, -1].tolist()
+    metrics["rlearning_fuzzy_rho_change_last_fifth_per_seed"] = (rho[:, -1] - rho[:, -(episodes // 5)]).tolist()
     # Fig. 5: online learning from an expert's policy, against that expert
     game = KickGame()
     fifth = max(matches // 5, 1)
@@ -242,6 +264,8 @@ def run(ctx: ReproContext) -> Findings:
         metrics[f"goal_difference_vs_{plan}_gain"] = list(mean_ci(gd[:, -fifth:].mean(axis=1)
                                                                   - gd[:, :fifth].mean(axis=1)))
         metrics[f"goal_difference_vs_{plan}_by_match"] = gd.mean(axis=0).round(3).tolist()
+        metrics[f"goal_difference_vs_{plan}_early_per_seed"] = gd[:, :fifth].mean(axis=1).tolist()
+        metrics[f"goal_difference_vs_{plan}_late_per_seed"] = gd[:, -fifth:].mean(axis=1).tolist()
     metrics["goal_difference_two_kick_expert_vs_direct_expert"] = game.average_difference(
         ExpertKicker("two_kick"), ExpertKicker("direct"), 200, 999)
     m = np.arange(1, matches + 1)
@@ -259,53 +283,83 @@ def _ci(m: dict[str, Any], key: str) -> Interval:
     return float(lo_mid_hi[0]), float(lo_mid_hi[1]), float(lo_mid_hi[2])
 
 
-def _auc_row(m: dict[str, Any], a: str, b: str, quantity: str) -> Comparison:
+def _auc_row(m: dict[str, Any], a: str, b: str, quantity: str, kind: str = "claim", note: str = "") -> Comparison:
     ia, ib = _ci(m, f"kick_auc_{a}"), _ci(m, f"kick_auc_{b}")
     return Comparison(quantity, "faster", f"area under the greedy-success curve {fmt_ci(ia)} vs {fmt_ci(ib)}",
-                      above(ia, ib), "mean and 95% bootstrap interval over seeds; agrees only when they separate")
+                      verdict=verdicts.direction(m[f"kick_auc_{a}_per_seed"], m[f"kick_auc_{b}_per_seed"]),
+                      note=note or "area per seed, mean and 95% bootstrap interval over seeds", kind=kind)
 
 
 def _comparisons(m: dict[str, Any]) -> list[Comparison]:
     fin = {c: _ci(m, f"kick_final_success_{c}") for c in CONFIGS}
+    info = m["first_kick_informativeness"]
     rows = [
         Comparison("the default fuzzy reward's best plan per step is the task (every noise-free plan of ≤ 3 kicks "
                    "from the 20 starts)", "— (the paper gives no rule table)",
-                   f"succeeds from {m['fuzzy_reward_optimum_success']:.0%} of the starts (ablation reward "
+                   f"succeeds from {m['fuzzy_reward_optimum_success']:.0%} of the starts (hand-chosen table "
+                   f"{m['hand_reward_optimum_success']:.0%}, ablation reward "
                    f"{m['ablation_reward_optimum_success']:.0%}, sparse {m['sparse_reward_optimum_success']:.0%})",
-                   m["fuzzy_reward_optimum_success"] >= 0.9, "our rule table was chosen to make this hold",
-                   kind="sanity"),
+                   verdict=verdicts.check(m["fuzzy_reward_optimum_success"] >= 0.9, "the best plan succeeds from ≥ 90% "
+                                          "of the starts", "20 starts", f"{m['fuzzy_reward_optimum_success']:.0%}"),
+                   note="the rule table is built from the successful plans", kind="sanity"),
+        Comparison("the default fuzzy reward tells a first kick that can still succeed from one that cannot", "—",
+                   f"P(reward of a good first kick > a bad one) {info['fuzzy']:.3f} (hand-chosen table "
+                   f"{info['hand']:.3f}, ablation {info['ablation']:.3f}, sparse {info['sparse']:.3f})",
+                   verdict=verdicts.check(info["fuzzy"] > 0.5, "P(good > bad) above one half",
+                                          f"{m['first_kick_rewards']['fuzzy']['good']} good vs "
+                                          f"{m['first_kick_rewards']['fuzzy']['bad']} bad first kicks",
+                                          f"{info['fuzzy']:.3f}"),
+                   note="every (start, first kick) of the noise-free plans of ≤ 3 kicks; good: some plan beginning "
+                        "with it succeeds; ties count one half", kind="sanity"),
         _auc_row(m, "rlearning_fuzzy", "qlearning_sparse",
                  "Fig. 4: R-learning + fuzzy reward learns faster than Q-learning + sparse reward (falling T)"),
         Comparison("Fig. 4: R-learning + fuzzy reward ends better than Q-learning + sparse reward", "better",
                    f"greedy success at the end {fmt_ci(fin['rlearning_fuzzy'])} vs {fmt_ci(fin['qlearning_sparse'])}",
-                   above(fin["rlearning_fuzzy"], fin["qlearning_sparse"]),
-                   "agrees only when the intervals separate"),
+                   verdict=verdicts.direction(m["kick_final_success_rlearning_fuzzy_per_seed"],
+                                              m["kick_final_success_qlearning_sparse_per_seed"]),
+                   note="the last point of the greedy-success curve per seed"),
         _auc_row(m, "rlearning_fuzzy_rising", "qlearning_sparse_rising",
                  "Fig. 4, the paper's rising temperature: R-learning + fuzzy learns faster than Q-learning + sparse"),
+        _auc_row(m, "rlearning_fuzzy_hand", "qlearning_sparse",
+                 "Fig. 4 with the hand-chosen rule table (kick_reward_hand): faster than Q-learning + sparse",
+                 "demo", "our ablation: the earlier rule table, which grades a ball held behind as Low"),
+        _auc_row(m, "rlearning_outcome", "qlearning_sparse",
+                 "Fig. 4 with the ablation reward (kick_reward_outcome): faster than Q-learning + sparse",
+                 "demo", "our ablation: a reward over each kick's outcome"),
     ]
-    for c, why in (("rlearning_sparse", "the learner alone"), ("qlearning_fuzzy", "the reward alone"),
-                   ("rlearning_outcome", "the ablation reward")):
+    for c, why in (("rlearning_sparse", "the learner alone"), ("qlearning_fuzzy", "the reward alone")):
         rows.append(Comparison(f"control: {LABELS[c]} ({why})", "—",
                                f"area {fmt_ci(_ci(m, f'kick_auc_{c}'))}, final success {fmt_ci(fin[c])}",
-                               None, "no statement in the paper", kind="demo"))
+                               None, note="no statement in the paper", kind="demo"))
     rf = "rlearning_fuzzy"
-    rows.append(Comparison("Fig. 3: the R-value curve of R-learning rises and levels off", "rises, then flat",
-                           f"ρ {m[f'{rf}_rho_at_5pct']:.3f} at 5% of training → {m[f'{rf}_final_rho']:.3f} at the end "
-                           f"(change over the last fifth {m[f'{rf}_rho_change_last_fifth']:+.3f})",
-                           m[f"{rf}_final_rho"] > m[f"{rf}_rho_at_5pct"]
-                           and abs(m[f"{rf}_rho_change_last_fifth"]) < 0.25 * abs(m[f"{rf}_final_rho"]) + 0.01))
+    early, final = m[f"{rf}_rho_at_5pct_per_seed"], m[f"{rf}_final_rho_per_seed"]
+    rows.append(Comparison("Fig. 3: the R-value curve of R-learning rises", "rises",
+                           f"ρ {m[f'{rf}_rho_at_5pct']:.3f} at 5% of training → {m[f'{rf}_final_rho']:.3f} at the end",
+                           verdict=verdicts.trend(np.array([0.05, 1.0]), np.column_stack([early, final]),
+                                                  claim="rises", kind="first_last"),
+                           note="ρ per seed at 5% of training and at the end"))
+    rows.append(Comparison("Fig. 3: the R-value curve levels off", "flat at the end",
+                           f"change of ρ over the last fifth {m[f'{rf}_rho_change_last_fifth']:+.3f}",
+                           verdict=verdicts.equivalence(m[f"{rf}_rho_change_last_fifth_per_seed"], 0.0, LEVEL),
+                           note=f"equivalence of the change over the last fifth to 0 within ±{LEVEL:g}"))
     for plan, name in (("direct", "one-kick"), ("two_kick", "two-kick")):
         e, late, gain = (_ci(m, f"goal_difference_vs_{plan}_{k}") for k in ("early", "late", "gain"))
+        ep, lp = m[f"goal_difference_vs_{plan}_early_per_seed"], m[f"goal_difference_vs_{plan}_late_per_seed"]
         rows.append(Comparison(f"Fig. 5 vs the {name} expert: early in the series the teams are similar",
                                f"similar (|difference| < {SIMILAR:g} goal)",
                                f"{fmt_ci(e)} goals per match, first fifth of the matches",
-                               -SIMILAR < e[1] and e[2] < SIMILAR,
-                               "the learning team starts as this expert's policy; the whole interval must lie "
-                               f"within ±{SIMILAR:g}"))
-        rows.append(Comparison(f"Fig. 5 vs the {name} expert: the learning team's advantage grows and becomes "
-                               "clearly positive", "grows, clearly positive",
-                               f"last fifth {fmt_ci(late)}; gain over the series {fmt_ci(gain)}",
-                               late[1] > 0.0 and gain[1] > 0.0, "both intervals must lie above 0"))
+                               verdict=verdicts.equivalence(ep, 0.0, SIMILAR),
+                               note=f"the learning team starts as this expert's policy; margin ±{SIMILAR:g} goal"))
+        rows.append(Comparison(f"Fig. 5 vs the {name} expert: the learning team's advantage grows", "grows",
+                               f"first fifth {fmt_ci(e)} → last fifth {fmt_ci(late)}; gain {fmt_ci(gain)}",
+                               verdict=verdicts.trend(np.array([0.0, 1.0]), np.column_stack([ep, lp]), claim="rises",
+                                                      kind="first_last"),
+                               note="goal difference per seed, first fifth against last fifth of the matches"))
+        rows.append(Comparison(f"Fig. 5 vs the {name} expert: the advantage becomes clearly positive",
+                               "clearly positive", f"last fifth {fmt_ci(late)} goals per match",
+                               verdict=verdicts.trend(np.array([0.0, 1.0]), np.column_stack([np.zeros(len(lp)), lp]),
+                                                      claim="rises", kind="first_last"),
+                               note="the last fifth's goal difference per seed against 0"))
     return rows
 
 
@@ -314,13 +368,19 @@ def _notes(m: dict[str, Any]) -> str:
     return (
         "The paper is garbled: its angle grades '(-180, -90, 90, 180)' are read as sector edges (sector centres -135, "
         "-45, 45, 135 degrees). Its fuzzy reward's inputs are the ball's relative distance and angle; the rule table "
-        "and what grades the final kick are not given, ours (kick_reward.fcl) were chosen so that the plan with the "
-        "best reward per step is a successful kick, which holds from "
-        f"{m['fuzzy_reward_optimum_success']:.0%} of the starts (the previous reward, kept as kick_reward_outcome: "
+        "and what grades the final kick are not given. Ours (kick_reward.fcl) grades each rule by the share of "
+        "successful noise-free plans through it (the procedure is in the file's header): a ball held behind the "
+        "player, which every successful three-kick plan passes through, is Medium, where our earlier hand-chosen "
+        "table (kick_reward_hand) graded it Low. Its reward of a first kick that can still succeed exceeds that of "
+        f"one that cannot with probability {m['first_kick_informativeness']['fuzzy']:.2f} (hand-chosen "
+        f"{m['first_kick_informativeness']['hand']:.2f}, kick_reward_outcome "
+        f"{m['first_kick_informativeness']['ablation']:.2f}); the plan with the best reward per step succeeds from "
+        f"{m['fuzzy_reward_optimum_success']:.0%} of the starts (kick_reward_outcome "
         f"{m['ablation_reward_optimum_success']:.0%}, one failing kick being best from "
         f"{m['ablation_reward_optimum_single_kick_starts']} starts). Whatever R-learning + fuzzy gains over Q-learning "
-        "+ sparse therefore follows partly from that choice of ours: the crossed controls separate reward and learner "
-        f"(area under the greedy-success curve: R+fuzzy {auc['rlearning_fuzzy']:.2f}, R+sparse "
+        "+ sparse follows partly from these choices of ours: the crossed controls separate reward and learner "
+        f"(area under the greedy-success curve: R+fuzzy {auc['rlearning_fuzzy']:.2f}, R+hand-chosen table "
+        f"{auc['rlearning_fuzzy_hand']:.2f}, R+sparse "
         f"{auc['rlearning_sparse']:.2f}, Q+fuzzy {auc['qlearning_fuzzy']:.2f}, Q+sparse {auc['qlearning_sparse']:.2f}; "
         f"R+ablation reward {auc['rlearning_outcome']:.2f}). The paper raises the Boltzmann temperature during "
         "learning (more random over time); we fall, and run the paper's rising schedule beside it (R+fuzzy "

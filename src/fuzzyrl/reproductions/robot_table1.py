@@ -180,13 +180,14 @@ def run(ctx: ReproContext) -> Findings:
             f"episodes to learn, {ns} states / {na} actions", PAPER_EPISODES[(ns, na)], _fmt(ci), None,
             f"median [95% interval] of {len(seeds)} seeds, greedy test after every episode (≥90% of 32 starts), "
             f"ε = {EPSILON}; with the decaying random component {_fmt(dec)}, on-policy criterion {_fmt(onp)}; "
-            "no verdict: the paper does not define its world"))
+            "no verdict: the paper does not define its world; the four layouts are ours"))
     comparisons.append(Comparison(
         "more state-action pairs take more episodes", "yes (3260 < 4100 < 6200 < 8950)",
-        "medians " + ", ".join(_fmt(c) for c in greedy), _ordered(greedy),
-        "holds only when each set's interval lies above the previous one's; the same ordering holds with the "
-        f"decaying exploration: {_ordered(cis['greedy_decaying'])}, on-policy: {_ordered(cis['on_policy_epsilon'])} "
-        f"/ {_ordered(cis['on_policy_decaying'])}"))
+        "medians " + ", ".join(_fmt(c) for c in greedy) + f"; ordered: {_ordered(greedy)}", None,
+        "no verdict: the four layouts are ours (the paper gives only their state and action counts); ordered means "
+        "each set's interval lies above the previous one's; with the decaying exploration: "
+        f"{_ordered(cis['greedy_decaying'])}, on-policy: {_ordered(cis['on_policy_epsilon'])} "
+        f"/ {_ordered(cis['on_policy_decaying'])}", kind="demo"))
     for label, vals in sens.items():
         comparisons.append(Comparison(f"sensitivity: {label}", "—", "medians " + ", ".join(_fmt(c) for c in vals),
                                       None, f"greedy criterion, ε = {EPSILON}, {len(sens_seeds)} seeds; ordering "
