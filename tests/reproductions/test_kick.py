@@ -9,7 +9,14 @@ import pytest
 
 from fuzzyrl.envs.kick import ExpertKicker, KickGame, RoboCupKickEnv, TablePolicy
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.reproductions.kick import KickRecorder, greedy_performance, make_learner, match_series, train
+from fuzzyrl.reproductions.kick import (
+    KickRecorder,
+    greedy_performance,
+    make_learner,
+    match_series,
+    reward_optima,
+    train,
+)
 
 
 def _random_kicker_performance() -> tuple[float, float]:
@@ -98,3 +105,13 @@ def test_game_scoring_and_determinism() -> None:
     assert a > 1.0  # building up speed with a two-kick plan scores more
     with pytest.raises(ConfigError, match="keeper_speed"):
         KickGame(keeper_speed=3.0)
+
+
+def test_reward_optima_and_first_kick_informativeness() -> None:
+    out = reward_optima()
+    info = out["first_kick_informativeness"]
+    assert set(info) == {"fuzzy", "hand", "ablation", "sparse"}
+    assert info["fuzzy"] > info["hand"] > info["sparse"] == 0.5  # the built table tells good first kicks apart
+    assert out["fuzzy_reward_optimum_success"] == 1.0 and out["ablation_reward_optimum_success"] == pytest.approx(0.7)
+    agent, _ = make_learner("rlearning_fuzzy_hand", seed=0)
+    assert agent.env.reward_fn.system.name == "kick_reward_hand"

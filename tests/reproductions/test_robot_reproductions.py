@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from fuzzyrl.envs.robot import GoalSeekingBlend, RobotObstacleAvoidance, RobotParams, RobotWallFollowing
+from fuzzyrl.envs.robot import GoalSeekingBlend, RobotObstacleAvoidance, RobotWallFollowing
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeekingDiscrete
 from fuzzyrl.reproductions import REPRODUCTIONS
 from fuzzyrl.reproductions import robot_fql_goal as fql_goal
@@ -71,12 +71,31 @@ def test_fql_goal_runs_are_seeded() -> None:
 
 def test_table_iii_rules_under_each_sensor() -> None:
     rules = wall.controller(0)
-    one_ray = rollout(RobotWallFollowing("wall_straight"), lambda o: rules.predict(o)[0], seed=1000, max_steps=400)
-    cone = RobotParams(sensor_rays=5, sensor_cone=math.pi / 4)
-    wide = rollout(RobotWallFollowing("wall_straight", robot=cone), lambda o: rules.predict(o)[0], seed=1000,
-                   max_steps=400)
-    assert one_ray.collisions == 1 and one_ray.steps < 100  # drifts into the wall: nothing turns it back
-    assert wide.collisions == 0 and wide.steps == 400 and np.mean(wide.distances[:, 2] < 1.0) == 1.0
+    one_ray = rollout(RobotWallFollowing("wall_straight", robot=wall.beam_params(0)), lambda o: rules.predict(o)[0],
+                      seed=1000, max_steps=400)
+    beam = rollout(RobotWallFollowing("wall_straight"), lambda o: rules.predict(o)[0], seed=1000, max_steps=400)
+    # one ray drifts into the wall (nothing turns it back) and stays pressed on it: one contact event
+    assert one_ray.collisions == 1 and one_ray.steps == 400 and one_ray.path[-1, 0] > 15.0
+    assert beam.collisions == 0 and beam.steps == 400 and np.mean(beam.distances[:, 2] < 1.0) == 1.0
+
+
+def test_default_beam_rule_follows_the_premises() -> None:
+    both = {0.0: (False, True), 20.0: (True, True), 30.0: (True, False)}
+    assert wall.choose_beam(both) == 20.0  # both premises hold
+    assert wall.choose_beam({0.0: (False, True), 30.0: (True, False), 45.0: (True, False)}) == 30.0
+    assert wall.choose_beam({0.0: (False, True)}) is None
+    assert wall.default_beam_deg() == 30.0
+
+
+def test_training_goes_on_after_a_collision() -> None:
+    env = wall.ShapeCycle(("wall_straight",), wall.beam_params(0))
+    env.reset(seed=0, options={"pose": (5.0, 2.25, -math.pi / 2)})
+    for _ in range(3):
+        *_, term, _, info = env.step(np.array([0.0, 0.4]))
+    assert info["collision"] and not term and info["collisions"] == 1
+    ended = wall.ShapeCycle(("wall_straight",), wall.beam_params(0), terminate_on_collision=True)
+    ended.reset(seed=0, options={"pose": (5.0, 2.25, -math.pi / 2)})
+    assert ended.step(np.array([0.0, 0.4]))[2]  # the ablation: the episode ends there
 
 
 def test_shape_cycle_takes_the_next_shape_at_each_reset() -> None:
@@ -91,11 +110,21 @@ def test_shape_cycle_takes_the_next_shape_at_each_reset() -> None:
 
 def test_obstacle_learner_and_its_rule_check() -> None:
     agent = avoid.learner(avoid.make_env("obstacle_field"), seed=0)
+    assert agent.credit == "learned_share" and avoid.learner(None, 0, credit=None).credit is None
     assert np.array_equal(agent.a[0], np.tile(avoid.CONCLUSIONS, (8, 1)))  # right, ahead, left for every rule
     assert agent.a[1].shape == (8, 1) and np.all((agent.q[0] > 0) & (agent.q[0] < 0.01))
-    rule = int(np.argmax(agent.strengths(avoid.FRONT_NEAR_SIDES_FREE)))
-    agent.q[0][rule] = [1.0, 0.0, 0.0]
-    assert avoid.learned_turn(agent, avoid.FRONT_NEAR_SIDES_FREE) == "right"
+    rule = avoid.front_near_rule(agent)
+    agent.q[0][rule] = [1.0, 0.0, -0.5]
+    assert avoid.learned_turn(agent, avoid.FRONT_NEAR_SIDES_FREE) == "right" and avoid.q_gap(agent) == 1.0
+
+
+def test_obstacle_study_counts_contact_events() -> None:
+    m = avoid.study([0, 1], avoid.FIG9_EPISODES + 2, 1)
+    assert m["collisions"].shape == (2, avoid.FIG9_EPISODES) and m["last_episodes"] == 2 * avoid.LAST
+    assert m["fig10_episodes"] == avoid.FIG9_EPISODES + 2 and len(m["front_near_sides_free_turn"]) == 2
+    assert m["avoid_collision_rate_first"][0] == np.mean(m["collisions_episode_1_per_seed"])
+    # a contact event is at most one per blocked stretch: far fewer than the 400 steps of an episode
+    assert m["collisions"].max() < 50 and 0 <= m["corridor_after_good"] <= m["corridor_after_runs"] == 2
 
 
 def test_goal_seeking_blend_looks_where_it_goes() -> None:
