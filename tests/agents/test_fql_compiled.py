@@ -158,3 +158,13 @@ def test_credit_weights_the_update_by_the_learned_share() -> None:
     assert np.allclose(2.0 * half, agent.q[0] - q0) and half[:, 0].min() < 0.0
     with pytest.raises(ConfigError, match="credit"):
         agent._credit_of({"learned_share": 1.5})
+
+
+def test_credit_survives_save_and_load(tmp_path: object) -> None:
+    agent = _avoid(1, "learned_share")
+    agent.learn(200)
+    path = agent.save(tmp_path / "fql.zip")  # type: ignore[operator]
+    back = FuzzyQLearning.load(path, env=avoid.make_env("obstacle_field"))
+    assert back.credit == "learned_share" and all(np.array_equal(x, y) for x, y in zip(back.q, agent.q, strict=True))
+    with pytest.raises(ConfigError, match="credit"):
+        FuzzyQLearning(None, "robot_obstacle_avoidance", credit="")
