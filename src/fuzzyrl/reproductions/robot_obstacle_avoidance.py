@@ -174,8 +174,8 @@ def run(ctx: ReproContext) -> Findings:
     episodes = ctx.budget(100, 400)  # Fig. 10 after the front-Near rule's q-values have separated
     n_after = ctx.budget(2, 5)
     main = study(seeds, episodes, n_after)
-    ablation = study(seeds, episodes, n_after, credit=None)
-    sens_seeds = seeds_for(ctx.budget(5, 10))
+    sens_seeds = seeds_for(ctx.budget(5, 10))  # the ablation and the beams
+    ablation = study(sens_seeds, episodes, n_after, credit=None)
     beams = {deg: study(sens_seeds, episodes, n_after, robot_with_beam(deg))
              for deg in ctx.track(list(BEAMS_DEG), "beams")}
     metrics: dict[str, Any] = {"runs": len(seeds), "episodes": episodes, "fig9_episodes": FIG9_EPISODES,
@@ -277,7 +277,8 @@ def _extra_rows(m: dict[str, Any]) -> list[Comparison]:
                    f"{a['wall_to_target_after_good']}/{a['wall_to_target_after_runs']} good runs", None,
                    "the learned rules also take the blame for steps goal seeking steered alone", kind="demo"),
         Comparison("sensitivity: the claims above for beams of 0° (one ray), 10°, 20°, 30°, 45°", "—", table, None,
-                   "outcomes in the order of the claim rows; results.json beam_sensitivity; the beam is ours",
+                   f"outcomes in the order of the six claim rows above, {m['beam_sensitivity_runs']} seeds per beam; "
+                   "results.json beam_sensitivity; the beam is ours",
                    kind="demo"),
     ]
 

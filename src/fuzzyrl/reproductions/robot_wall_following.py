@@ -245,7 +245,17 @@ def _extra_rows(m: dict[str, Any]) -> list[Comparison]:
     ab, one = m["ablation_terminating_one_ray"], m["one_ray_not_terminating"]
     sens = m["beam_sensitivity"]
     table = "; ".join(f"{d}°: " + ", ".join(str(o) for o in row.values()) for d, row in sens.items())
+    chosen, default = m["beam_chosen_by_premises"], m["sensor_beam_deg"]
     return [
+        Comparison("the default sensor beam is the one the Fig. 7 premises choose", "— (the paper gives no beam)",
+                   f"default {default:g}°, chosen {chosen}° (premises by beam: "
+                   + ", ".join(f"{d}°: 7a {'yes' if p['fig7a_straight_followed'] else 'no'}, 7b "
+                               f"{'yes' if p['fig7b_corners_collide'] else 'no'}"
+                               for d, p in m["premises_by_beam"].items()) + ")",
+                   verdict=verdicts.check(chosen is not None and float(chosen) == default,
+                                          "the narrowest beam where both premises hold, else where Fig. 7a holds",
+                                          f"{len(m['premises_by_beam'])} beams", f"{chosen}°"),
+                   note="measured on the hand rules at this budget", kind="sanity"),
         Comparison("FQL keeps following the wall", "— (Fig. 8 shows it)",
                    f"share of steps with a wall within {FOLLOWING:g} m on the left: rules "
                    f"{m['hand_rules_following']:.2f}, after FQL {fmt_ci(_t(m['fql_following']))}", None,
@@ -257,8 +267,9 @@ def _extra_rows(m: dict[str, Any]) -> list[Comparison]:
                    f"{one['wall_fql_collided_runs_after']} of {one['wall_fql_runs_after']}, "
                    f"{fmt_ci(_t(one['wall_fql_collision_rate_after']))}", None,
                    "a terminal step is worth 0 and eq. 12 pays ≤ 0, so crashing beats going on", kind="demo"),
-        Comparison("sensitivity: the rows above for beams of 0° (one ray), 10°, 20°, 30°, 45°", "—", table, None,
-                   f"outcomes in the order of the rows above; default {m['sensor_beam_deg']:g}°, the premises' "
+        Comparison("sensitivity: the Fig. 7a and 7b premises and the Fig. 8 claim for beams of 0° (one ray), 10°, "
+                   "20°, 30°, 45°", "—", table, None,
+                   f"outcomes in that order; default {m['sensor_beam_deg']:g}°, the premises' "
                    f"choice {m['beam_chosen_by_premises']}°; results.json beam_sensitivity", kind="demo"),
     ]
 
