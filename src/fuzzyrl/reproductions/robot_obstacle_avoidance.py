@@ -295,4 +295,7 @@ def _notes(m: dict[str, Any]) -> str:
             f"{m['sensor_beam_deg']:g}° (chosen from the wall-following premises); the sensitivity row reruns "
             f"every claim for five beams. Fig. 10 is judged after {m['fig10_episodes']} episodes, when the rule's "
             "best q-value leads its second by the interval shown. Corridor and wall-to-target use the controllers "
-            "trained in the obstacle field.")
+            "trained in the obstacle field. In the wall-to-target world the beam sensors see the L-shaped wall "
+            "early and the robot circles, without a collision, in the pocket under it (the blend's pull towards "
+            "the target through the wall against the learned turn away); with one ray it meets the wall late, "
+            "slides along it and rounds its end more often.")
