@@ -369,6 +369,47 @@ def wilcoxon(d: ArrayLike) -> tuple[float, float]:
     return w, 1.0 - normal_cdf(z)
 
 
+def _cut(cdf_counts: np.ndarray | None, total: int, var: float, alpha: float) -> int:
+    """How many of the ``total`` ordered pairwise statistics lie below the distribution-free
+    lower bound: the largest ``c`` with P(statistic ≤ c − 1) ≤ α (exact counts, or the normal
+    approximation with the continuity correction)."""
+    if cdf_counts is not None:
+        cdf = np.cumsum(cdf_counts) / cdf_counts.sum()
+        return int(np.searchsorted(cdf, alpha * (1 + 1e-12), side="right"))
+    if var <= 0:
+        return 0
+    return max(0, math.floor(total / 2 + 0.5 - normal_quantile(1 - alpha) * math.sqrt(var)))
+
+
+def hodges_lehmann(a: ArrayLike, b: ArrayLike | None = None, alpha: float = ALPHA) -> tuple[float, float, float]:
+    """``(shift, low, high)``: the Hodges–Lehmann estimate of the shift A − B (the median of the
+    pairwise differences; with ``b=None``, of the paired differences ``a``: the median of their
+    Walsh averages) and its distribution-free (1 − 2α) interval, the one that inverts the
+    one-sided Mann–Whitney / Wilcoxon tests (Hollander & Wolfe, Nonparametric Statistical
+    Methods, §3.2 and §4.3)."""
+    x = np.asarray(a, dtype=np.float64)
+    if b is None:
+        i, j = np.triu_indices(x.size)
+        stats_ = np.sort((x[i] + x[j]) / 2.0)
+        n = x.size
+        _, ties = _ranks(np.abs(x[x != 0])) if (x != 0).any() else (None, np.zeros(0))
+        exact = _wilcoxon_exact_counts(n) if ties.size == 0 and n <= EXACT_MAX and (x != 0).all() else None
+        var = n * (n + 1) * (2 * n + 1) / 24.0 - float((ties**3 - ties).sum()) / 48.0
+    else:
+        y = np.asarray(b, dtype=np.float64)
+        stats_ = np.sort((x[:, None] - y[None, :]).ravel())
+        m, n = x.size, y.size
+        _, ties = _ranks(np.concatenate([x, y]))
+        exact = _mw_exact_counts(m, n) if ties.size == 0 and m <= EXACT_MAX and n <= EXACT_MAX else None
+        big = m + n
+        var = m * n / 12.0 * ((big + 1) - float((ties**3 - ties).sum()) / (big * (big - 1)))
+    total = stats_.size
+    c = _cut(exact, total, var, alpha)
+    lo = float(stats_[c - 1]) if c >= 1 else -math.inf
+    hi = float(stats_[total - c]) if c >= 1 else math.inf
+    return float(np.median(stats_)), lo, hi
+
+
 # ------------------------------------------------------------------ helpers
 def _array(values: ArrayLike, what: str, *, min_size: int = 1, allow_inf: bool = False) -> np.ndarray:
     x = np.asarray(values, dtype=np.float64).ravel()
@@ -525,7 +566,13 @@ def direction(
             f"({better} is better; expanded percentile, {resamples} resamples), {_alpha(alpha)}"
         )
         stat = ""
-    if finite:
+    if finite and method == "rank":
+        shift = hodges_lehmann(x - y) if paired else hodges_lehmann(x, y)
+        estimate = (
+            f"A {fmt(float(x.mean()))} vs B {fmt(float(y.mean()))} (means); Hodges–Lehmann shift A − B = "
+            f"{_ci(*shift)} ({_level(alpha)} interval, the rank test's){stat}"
+        )
+    elif finite:
         estimate = (
             f"A {fmt(float(x.mean()))} vs B {fmt(float(y.mean()))} (means); "
             f"Δ = A − B = {_ci(diff, lo, hi)} ({_level(alpha)} interval){stat}"
@@ -541,7 +588,8 @@ def direction(
     if negligible is not None and finite and -negligible < lo and hi < negligible:
         return Verdict(
             "disagrees", test + f"; TOST within ±{fmt(negligible)}", n_text, margin, estimate,
-            f"the difference is shown negligible (the {_level(alpha)} interval lies within ±{fmt(negligible)})",
+            f"the difference of means is shown negligible (its {_level(alpha)} Welch interval "
+            f"{_ci(diff, lo, hi)} lies within ±{fmt(negligible)})",
         )  # fmt: skip
     if finite:
         delta = sign * diff
@@ -560,7 +608,7 @@ def direction(
 
 def _tost(
     diff: float, se: float, df: float, margin: float, alpha: float, scale: str, test: str, n_text: str, label: str,
-    unit: str,
+    unit: str, n_per: int,
 ) -> Verdict:  # fmt: skip
     lo, hi = _t_interval(diff, se, df, alpha)
     if scale == "log":
@@ -575,7 +623,7 @@ def _tost(
         return Verdict("disagrees", test, n_text, margin_text, estimate, "the difference is shown to exceed the margin")
     if abs(diff) < margin and se > 0:
         # seeds for the interval of the measured spread to fit in the band around the estimate
-        var_n = se * se * (df + 1 if math.isfinite(df) else 1.0)
+        var_n = se * se * n_per  # the variance of one observation (per arm)
         need = _seeds_needed(margin - abs(diff), var_n, alpha)
         note = _power_note(need, margin - abs(diff), unit, "margin − |Δ|")
     else:
@@ -613,7 +661,7 @@ def equivalence(
     mean, se, df = _one_sample(x)
     test = f"TOST (two one-sided t tests) against the target {float(target):.4g}, {_alpha(alpha)}"
     label = "ours / target" if scale == "log" else "ours − target"
-    return _tost(mean - t, se, df, margin, alpha, scale, test, f"{x.size} {unit}", label, unit)
+    return _tost(mean - t, se, df, margin, alpha, scale, test, f"{x.size} {unit}", label, unit, x.size)
 
 
 def similar(
@@ -645,7 +693,7 @@ def similar(
         n_text = f"{x.size} vs {y.size} {unit}"
     test = f"TOST (two one-sided {'paired ' if paired else 'Welch '}t tests), {_alpha(alpha)}"
     label = "A / B" if scale == "log" else "A − B"
-    return _tost(diff, se, df, margin, alpha, scale, test, n_text, label, f"{unit} per arm")
+    return _tost(diff, se, df, margin, alpha, scale, test, n_text, label, f"{unit} per arm", min(x.size, y.size))
 
 
 def _check_margin(margin: float) -> None:
@@ -701,9 +749,15 @@ def single_run(
         return Verdict(
             "disagrees", test, n_text, margin_text, estimate, "the paper's run lies outside the spread of ours"
         )
+    spread = normal_quantile(1 - alpha / 2) * s  # the prediction interval's half-width with many runs
+    more = (
+        "more runs cannot narrow it (single runs vary by ±" + fmt(spread) + (" on the log scale)" if scale == "log"
+                                                                              else ")")
+        if spread >= margin else "more runs may narrow it"
+    )  # fmt: skip
     return Verdict(
         "inconclusive", test, n_text, margin_text, estimate,
-        "the paper's run is within the spread of ours, but our runs spread wider than the margin",
+        f"the paper's run is within the spread of ours, but our runs spread wider than the margin; {more}",
     )  # fmt: skip
 
 
@@ -805,8 +859,10 @@ def proportion(
         raise ConfigError(f"proportion: threshold {threshold!r} is not in [0, 1]")
     lo, hi = wilson(int(k), int(n), alpha)
     rate = k / n
-    claim = "rate > 0 (shown by any run)" if threshold == 0 and not at_most else (
-        f"rate {'≤' if at_most else '≥'} {fmt(threshold)}"
+    claim = (
+        "rate > 0 (shown by any run)"
+        if threshold == 0 and not at_most
+        else (f"rate {'≤' if at_most else '≥'} {fmt(threshold)}")
     )
     test = f"Wilson score interval ({_level(alpha)}), one-sided {_alpha(alpha)}: {claim}"
     estimate = f"{k}/{n} = {fmt(rate)} [{fmt(lo)}, {fmt(hi)}]"
