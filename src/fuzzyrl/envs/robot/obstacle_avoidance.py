@@ -85,7 +85,8 @@ class RobotObstacleAvoidance(RobotEnv):
     IJSEI 1(2), 2012, §III.C, eq. 13, Figs. 9–12.
 
     ## Version History
-    - v0: initial version.
+    - v0: initial version.  Revised in place: each sensor a 30° beam (was one ray), `collisions`
+      counts contact events (was blocked steps), no episode end at a collision by default.
     """
 
     uses_sensors = True

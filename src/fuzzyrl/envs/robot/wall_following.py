@@ -78,7 +78,8 @@ class RobotWallFollowing(RobotEnv):
     IJSEI 1(2), 2012, §III.B, eq. 12, Figs. 6–8.
 
     ## Version History
-    - v0: initial version.
+    - v0: initial version.  Revised in place: each sensor a 30° beam (was one ray), `collisions`
+      counts contact events (was blocked steps), no episode end at a collision by default.
     """
 
     uses_sensors = True
