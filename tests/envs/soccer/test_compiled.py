@@ -17,12 +17,18 @@ from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.errors import ConfigError
 
 T4 = np.random.default_rng(7).integers(0, 4, 128)
+T128 = np.random.default_rng(8).integers(0, 128, 128)
 HANDLERS = {
     "default": None,
     "random": dp.random_policy,
     "scripted_eps": dp.scripted_with_exploration(0.2),
     "table4_eps": dp.table_policy(T4, epsilon=0.1, actions=4),
+    "table128_eps": dp.table_policy(T128, epsilon=0.1),
 }
+SEEDS = {"default": 1, "random": 2, "scripted_eps": 3, "table4_eps": 4, "table128_eps": 5}
+PARAMS = {"book": SoccerParams(), "first_version": SoccerParams.first_version(),
+          "book_thesis_act": SoccerParams(act_semantics="thesis"),
+          "first_version_thesis_act": SoccerParams.first_version(act_semantics="thesis")}  # fmt: skip
 
 
 def _same(a: SoccerGame, b: CompiledMatch) -> list[str]:
@@ -33,11 +39,11 @@ def _same(a: SoccerGame, b: CompiledMatch) -> list[str]:
     return bad
 
 
-@pytest.mark.parametrize("params", [SoccerParams(), SoccerParams.first_version()], ids=["book", "first_version"])
+@pytest.mark.parametrize("params", list(PARAMS.values()), ids=list(PARAMS))
 @pytest.mark.parametrize("red", list(HANDLERS))
 def test_compiled_match_equals_the_python_match_tick_by_tick(red: str, params: SoccerParams) -> None:
     handlers = [HANDLERS[red]] * 5 + [None] * 5
-    seed = {"default": 1, "random": 2, "scripted_eps": 3, "table4_eps": 4}[red]
+    seed = SEEDS[red]
     a = SoccerGame(np.random.default_rng(seed), params, handlers)
     b = CompiledMatch(np.random.default_rng(seed), params, handlers)
     assert _same(a, b) == []
@@ -48,14 +54,16 @@ def test_compiled_match_equals_the_python_match_tick_by_tick(red: str, params: S
     assert a.counts() == b.counts()
 
 
-def test_a_long_match_stays_the_same_and_states_move_between_engines() -> None:
-    a = SoccerGame(np.random.default_rng(11), handlers=[dp.random_policy] * 5 + [None] * 5)
-    b = CompiledMatch(np.random.default_rng(11), handlers=[dp.random_policy] * 5 + [None] * 5)
+@pytest.mark.parametrize("semantics", dp.ACT_SEMANTICS)
+def test_a_long_match_stays_the_same_and_states_move_between_engines(semantics: str) -> None:
+    params = SoccerParams(act_semantics=semantics)
+    a = SoccerGame(np.random.default_rng(11), params, handlers=[dp.random_policy] * 5 + [None] * 5)
+    b = CompiledMatch(np.random.default_rng(11), params, handlers=[dp.random_policy] * 5 + [None] * 5)
     a.run(6_000)
     b.run(6_000)
     assert _same(a, b) == [] and sum(a.score) > 0
     # a state of one engine continues the same in the other
-    c = CompiledMatch(np.random.default_rng(0), handlers=a.handlers)
+    c = CompiledMatch(np.random.default_rng(0), params, handlers=a.handlers)
     c.set_state(a.get_state())
     c.rng.bit_generator.state = a.rng.bit_generator.state
     a.run(500)
@@ -63,10 +71,12 @@ def test_a_long_match_stays_the_same_and_states_move_between_engines() -> None:
     assert _same(a, c) == []
 
 
-def test_external_decisions_pause_both_engines_alike() -> None:
+@pytest.mark.parametrize("semantics", dp.ACT_SEMANTICS)
+def test_external_decisions_pause_both_engines_alike(semantics: str) -> None:
     handlers = [None, "external", None, "external", None] + [None] * 5
-    a = SoccerGame(np.random.default_rng(3), handlers=handlers)
-    b = CompiledMatch(np.random.default_rng(3), handlers=handlers)
+    params = SoccerParams(act_semantics=semantics)
+    a = SoccerGame(np.random.default_rng(3), params, handlers=handlers)
+    b = CompiledMatch(np.random.default_rng(3), params, handlers=handlers)
     rng = np.random.default_rng(0)
     for _ in range(200):
         na, sa = a.run_until(5_000)

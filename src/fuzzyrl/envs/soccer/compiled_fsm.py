@@ -103,6 +103,7 @@ from fuzzyrl.envs.soccer.compiled_layout import (
     C_SPOT_PASS_SAFE_SCORE,
     C_SPOT_UPDATE_TICKS,
     C_TARGET_RANGE2,
+    C_THESIS_ACT,
     C_TOP,
     C_TURN_DRIBBLE_FORCE,
     C_WAIT_CHASES_OFF_SPOT,
@@ -453,13 +454,31 @@ def four_action_mask(action: int, state: int) -> int:
 
 
 @JF
+def thesis_components(action: int) -> int:
+    """:func:`.decision.thesis_components`: ``toVect`` without leading zeros."""
+    if action <= 0:
+        return 0
+    n = 0
+    while (action >> n) > 0:
+        n += 1
+    return action << (7 - n)
+
+
+@JF
 def choose(S: S_, i: int, state: int) -> int:
+    """A table handler's component mask (or SCRIPTED): a 128-action number is read with the act
+    semantics (:meth:`.SoccerGame.components`)."""
     eps = S.h_eps[i]
+    n = S.h_actions[i]
     if eps > 0.0 and (eps >= 1.0 or rand(S) < eps):
-        n = S.h_actions[i]
         a = min(int(rand(S) * n), n - 1)
-        return a if n == 128 else four_action_mask(a, state)
-    return S.h_masks[i, state]
+        if n != 128:
+            return four_action_mask(a, state)
+    else:
+        a = S.h_masks[i, state]
+        if a == SCRIPTED or n != 128:
+            return a
+    return thesis_components(a) if S.c[C_THESIS_ACT] != 0.0 else a
 
 
 @JF
@@ -539,18 +558,20 @@ def change_state(S: S_, i: int, new: int) -> None:
 
 @J
 def apply_action(S: S_, i: int, msg: int, extra: int, x: float, y: float, mask: int) -> None:
+    """:meth:`.SoccerGame.apply_action` (both act semantics)."""
     t = i // TEAM_SIZE
-    if mask & A_RECEIVE and S.state[i] != RECEIVE_BALL:
+    thesis = S.c[C_THESIS_ACT] != 0.0
+    if mask & A_RECEIVE and (thesis or S.state[i] != RECEIVE_BALL):
         change_state(S, i, RECEIVE_BALL)
     if mask & A_STEER_SPOT:
         S.target[i, 0], S.target[i, 1] = get_support_spot(S, t)
-    if mask & A_SUPPORT and S.state[i] != SUPPORT_ATTACKER:
+    if mask & A_SUPPORT and (thesis or S.state[i] != SUPPORT_ATTACKER):
         change_state(S, i, SUPPORT_ATTACKER)
-    if mask & A_WAIT and S.state[i] != WAIT:
+    if mask & A_WAIT and (thesis or S.state[i] != WAIT):
         change_state(S, i, WAIT)
     if mask & A_FIND_SUPPORT:
         find_support(S, i)
-    if mask & A_PASS and msg == MSG_PASS_TO_ME and kickable(S, i):
+    if mask & A_PASS and msg == MSG_PASS_TO_ME and (thesis or kickable(S, i)):
         rx, ry = S.pos[extra, 0], S.pos[extra, 1]
         kick(S, rx - S.ball[0], ry - S.ball[1], S.c[C_MAX_PASSING_FORCE], KICK_REQUESTED_PASS, i)
         send(S, extra, MSG_RECEIVE_BALL, -1, rx, ry)

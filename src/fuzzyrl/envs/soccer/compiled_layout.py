@@ -57,6 +57,7 @@ CONSTANTS = (
     "spot_distance_score", "spot_optimal_distance", "spot_update_ticks", "keeper_max_hold_ticks",
     "loose_ball_ticks", "shot_attempts", "keeper_window_y", "hot_region_y", "spot_distance_needs_supporter",
     "keeper_counts_as_closest", "wait_chases_off_spot", "immediate_messages", "keeper_intercepts_unless_in_control",
+    "thesis_act",
 )  # fmt: skip
 (C_LEFT, C_TOP, C_RIGHT, C_BOTTOM, C_CENTER_X, C_CENTER_Y, C_WIDTH, C_HEIGHT, C_GOAL_TOP, C_GOAL_BOTTOM,
  C_GOAL_WIDTH, C_GOAL_Y, C_SHOT_LO, C_SHOT_HI, C_BALL_RADIUS, C_BALL_MASS, C_FRICTION, C_REACH0, C_KICK_RANGE2,
@@ -68,7 +69,7 @@ CONSTANTS = (
  C_SPOT_DISTANCE_SCORE, C_SPOT_OPTIMAL_DISTANCE, C_SPOT_UPDATE_TICKS, C_KEEPER_MAX_HOLD_TICKS,
  C_LOOSE_BALL_TICKS, C_SHOT_ATTEMPTS, C_KEEPER_WINDOW_Y, C_HOT_REGION_Y, C_SPOT_DISTANCE_NEEDS_SUPPORTER,
  C_KEEPER_COUNTS_AS_CLOSEST, C_WAIT_CHASES_OFF_SPOT, C_IMMEDIATE_MESSAGES,
- C_KEEPER_INTERCEPTS_UNLESS_IN_CONTROL) = range(55)  # fmt: skip
+ C_KEEPER_INTERCEPTS_UNLESS_IN_CONTROL, C_THESIS_ACT) = range(56)  # fmt: skip
 
 
 class MatchArrays(NamedTuple):

@@ -28,10 +28,25 @@ Action bits, most significant first, applied in this order (the thesis's ``act``
 | 1 | 2  | pass to the requester | message = PassToMe and the ball is kickable |
 | 0 | 1  | go to the receiving position | message = ReceiveBall |
 
-An invalid component does nothing, and so does a switch to the state the player is in (the
-thesis, Table 2: action 2 in state A "was identical" to doing nothing).  The thesis's
-``toVect`` drops leading zeros, so its masks shorter than seven bits hit the wrong components;
-we always read seven bits.
+**Two act semantics** (``SoccerParams.act_semantics``):
+
+* ``"fuzzyrl"`` (ours, the default): the number is read as seven bits; an invalid component
+  does nothing, and so does a switch to the state the player is in (the thesis, Table 2:
+  action 2 in state A "was identical" to doing nothing); passing needs the ball kickable.
+* ``"thesis"``: the thesis's ``act`` as its listing reads (Appendix B).  ``toVect`` writes
+  the number in binary *without leading zeros* and ``act`` walks that vector from the first
+  component, stopping at its end (``if(i >= len) return;``): the components of number ``a``
+  are ``a << (7 − bit_length(a))``, so every action but 0 begins with
+  ``ChangeState(ReceiveBall)`` (:func:`thesis_components`).  ``ChangeState`` is called
+  whenever its bit is set (Buckland's ``StateMachine::ChangeState`` exits the current state
+  and enters the new one, also when they are the same).  The pass component is guarded only
+  by the message (``if (telegram.Msg == Msg_PassToMe)``): the ball is kicked at the
+  requester with the max passing force from wherever it is, and ReceiveBall is sent to him.
+  Going to the receiving position still needs ReceiveBall, as in the listing.
+
+The number a 128-action handler picks is turned into components by :func:`act_components`
+with the match's act semantics; the four macro actions (below) are component sets already
+and are not read by ``toVect`` (they carry out their components under the semantics' rules).
 
 The scripted default handler (Buckland's GlobalPlayerState::OnMessage) is a function of these
 seven bits, so it is a 128-entry table, :data:`DEFAULT_ACTIONS`.  The four-action variant
@@ -50,6 +65,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from fuzzyrl.envs.soccer.params import ACT_SEMANTICS
 from fuzzyrl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -122,6 +138,22 @@ def default_four_action(state: int) -> int:
 
 
 SCRIPTED = -1  # TablePolicy.choose: "answer with Buckland's scripted handler"
+
+
+def thesis_components(action: int) -> int:
+    """The components the thesis's ``act(action)`` carries out, as a 7-bit mask in ``act``'s
+    order (64 = the first component): ``toVect`` drops leading zeros, so the binary digits of
+    ``action`` fill the first ``bit_length(action)`` components."""
+    a = int(action)
+    return 0 if a <= 0 else a << (7 - a.bit_length())
+
+
+def act_components(action: int, semantics: str) -> int:
+    """The component mask of a 128-action number under ``semantics`` (``"fuzzyrl"``: the
+    number itself; ``"thesis"``: :func:`thesis_components`)."""
+    if semantics not in ACT_SEMANTICS:
+        raise ConfigError(f"act_semantics={semantics!r}; choose one of {', '.join(ACT_SEMANTICS)}")
+    return thesis_components(action) if semantics == "thesis" else int(action)
 
 
 class TablePolicy:

@@ -267,7 +267,8 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         if not 0 <= a < self.n_actions:
             raise ValueError(f"action {action!r} is outside Discrete({self.n_actions})")
         if g.first_decision() is not None:
-            mask = a if self.n_actions == 128 else dp.four_action_mask(a, self._state)
+            mask = (dp.act_components(a, self.params.act_semantics) if self.n_actions == 128
+                    else dp.four_action_mask(a, self._state))  # fmt: skip
             g.decide(mask)
         left = self.max_episode_ticks - (g.tick_count - self._episode_start)
         reward, terminated, truncated = advance_to_decision(g, self.team, left, self.goal_ends_episode, self._on_tick())

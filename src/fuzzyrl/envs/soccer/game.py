@@ -492,7 +492,14 @@ class SoccerGame:
                 return
         else:
             mask = handler(state, self, i)  # type: ignore[operator]
-        self.apply_action(i, msg, extra, mask)
+        self.apply_action(i, msg, extra, self.components(handler, mask))
+
+    def components(self, handler: Handler, mask: int) -> int:
+        """The components of a handler's answer: a 128-action number is read with the act
+        semantics (:func:`.decision.act_components`); four-action masks are components already."""
+        if isinstance(handler, dp.TablePolicy) and handler.actions != dp.N_ACTIONS:
+            return int(mask)
+        return dp.act_components(mask, self.params.act_semantics)
 
     def scripted_message(self, i: int, msg: int, extra: Any) -> None:
         """Buckland's GlobalPlayerState::OnMessage (GoHome aside)."""
@@ -534,7 +541,7 @@ class SoccerGame:
             self.target[r] = target
             self.change_state(r, RECEIVE_BALL)
         else:
-            self.apply_action(r, MSG_RECEIVE_BALL, target, mask)
+            self.apply_action(r, MSG_RECEIVE_BALL, target, self.components(handler, mask))
 
     def external(self, i: int, msg: int, extra: Any) -> None:
         """An external decision, as soon as its message is delivered.  The k-th of the tick is
@@ -571,20 +578,26 @@ class SoccerGame:
         self._tick_body()
         return i, msg, state
     def apply_action(self, i: int, msg: int, extra: Any, mask: int) -> None:
-        """Carry out the components of ``mask`` in the thesis's order (Appendix B ``act``);
-        invalid ones do nothing, and a switch to the current state does nothing."""
+        """Carry out the components of ``mask`` in the thesis's order (Appendix B ``act``).
+
+        ``act_semantics="fuzzyrl"``: invalid components do nothing, a switch to the current
+        state does nothing, passing needs the ball kickable.  ``"thesis"``: the listing's
+        ``if (v[i++]) player->GetFSM()->ChangeState(...)`` exits and re-enters a state the
+        player is already in, and the pass is guarded only by
+        ``if (telegram.Msg == Msg_PassToMe)``."""
         t = team_of(i)
-        if mask & dp.A_RECEIVE and self.state[i] != RECEIVE_BALL:
+        thesis = self.params.thesis_act
+        if mask & dp.A_RECEIVE and (thesis or self.state[i] != RECEIVE_BALL):
             self.change_state(i, RECEIVE_BALL)
         if mask & dp.A_STEER_SPOT:
             self.target[i] = self.get_support_spot(t)
-        if mask & dp.A_SUPPORT and self.state[i] != SUPPORT_ATTACKER:
+        if mask & dp.A_SUPPORT and (thesis or self.state[i] != SUPPORT_ATTACKER):
             self.change_state(i, SUPPORT_ATTACKER)
-        if mask & dp.A_WAIT and self.state[i] != WAIT:
+        if mask & dp.A_WAIT and (thesis or self.state[i] != WAIT):
             self.change_state(i, WAIT)
         if mask & dp.A_FIND_SUPPORT:
             self.find_support(i)
-        if mask & dp.A_PASS and msg == MSG_PASS_TO_ME and self.kickable(i):
+        if mask & dp.A_PASS and msg == MSG_PASS_TO_ME and (thesis or self.kickable(i)):
             r = int(extra)
             rx, ry = float(self.pos[r, 0]), float(self.pos[r, 1])
             self.kick(rx - float(self.ball[0]), ry - float(self.ball[1]), self.params.max_passing_force,

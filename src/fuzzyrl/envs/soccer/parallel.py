@@ -138,7 +138,8 @@ class SimpleSoccerParallelEnv(HumanWindow, ParallelEnv):
         if first is not None:
             i, _, state = first
             act = int(actions.get(agent_name(i), 0))
-            g.decide(act if self.n_actions == 128 else dp.four_action_mask(act, state))
+            g.decide(dp.act_components(act, g.params.act_semantics) if self.n_actions == 128
+                     else dp.four_action_mask(act, state))  # fmt: skip
         goals, truncated = self._advance()
         obs, infos = self._observe()
         rewards = {}

@@ -28,6 +28,12 @@ sampled across the goal mouth; no stalls, see ``loose_ball_seconds``) are not sw
   ``False``: at the end of the tick.
 * ``keeper_intercepts_unless_in_control`` — the keeper leaves his line for a ball within range
   whenever his team is not in control; ``False``: only when the opponents are in control.
+
+**Act semantics.**  ``act_semantics`` says how a decision's action is carried out (Costello
+2007, Appendix B ``act``; :mod:`.decision`): ``"fuzzyrl"`` (default) reads seven bits, skips a
+switch to the current state and passes only with the ball kickable; ``"thesis"`` follows the
+listing: ``toVect`` without leading zeros, ``ChangeState`` whenever its bit is set, the pass
+guarded only by the PassToMe message.
 """
 
 from __future__ import annotations
@@ -43,6 +49,7 @@ TICKS_PER_SECOND = 60
 SWITCHES = ("keeper_window_y", "keeper_separation", "cumulative_steering", "hot_region_y",
             "spot_distance_needs_supporter", "keeper_counts_as_closest", "wait_chases_off_spot",
             "immediate_messages", "keeper_intercepts_unless_in_control")  # fmt: skip
+ACT_SEMANTICS = ("fuzzyrl", "thesis")
 
 
 @dataclass(frozen=True)
@@ -110,11 +117,15 @@ class SoccerParams:
     wait_chases_off_spot: bool = False
     immediate_messages: bool = True
     keeper_intercepts_unless_in_control: bool = True
+    act_semantics: str = "fuzzyrl"  # how a decision is carried out: "fuzzyrl" or "thesis" (module docstring)
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in SWITCHES:
+            if f.name == "act_semantics":
+                if value not in ACT_SEMANTICS:
+                    raise ConfigError(f"SoccerParams: act_semantics={value!r}; choose one of {', '.join(ACT_SEMANTICS)}")
+            elif f.name in SWITCHES:
                 if not isinstance(value, bool):
                     raise ConfigError(f"SoccerParams: {f.name}={value!r} must be True or False")
             elif f.name in ("pitch_margin",):
@@ -147,6 +158,11 @@ class SoccerParams:
     @property
     def sin_max_turn(self) -> float:
         return math.sin(self.max_turn_rate)
+
+    @property
+    def thesis_act(self) -> bool:
+        """True under the thesis's act semantics."""
+        return self.act_semantics == "thesis"
 
     @property
     def loose_ball_ticks(self) -> int:
