@@ -6,7 +6,9 @@
 played.  ``--red``/``--blue`` choose the teams' field-player handlers (``default``: Buckland's
 scripted one, ``random``: uniform random decisions).  Wire into the main CLI with
 :func:`add_parser`; bad input raises :class:`~fuzzyrl.errors.FuzzyRLError` before anything is
-played or written.
+played or written.  ``--red PATH.zip`` (or ``--blue``) plays a learner's saved tables
+(``reproduce soccer`` writes them; :func:`.learned.save_learner_tables`) greedily, under the
+act semantics they were trained under.
 """
 
 from __future__ import annotations
@@ -36,8 +38,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     for q in (rp, wp):
         q.add_argument("--seed", type=int, default=0, help="the match's seed (default 0)")
         q.add_argument("--ticks", type=int, default=3600, help="ticks to play, 60 a second (default 3600)")
-        q.add_argument("--red", default="default", help="red field players: default or random")
-        q.add_argument("--blue", default="default", help="blue field players: default or random")
+        q.add_argument("--red", default="default",
+                       help="red field players: default, random or a learner's tables file (.zip)")
+        q.add_argument("--blue", default="default",
+                       help="blue field players: default, random or a learner's tables file (.zip)")
         q.add_argument("--states", action="store_true", help="draw the players' states (GIF, MP4, window)")
     rp.add_argument("-o", "--out", required=True, help="output file: .html, .gif or .mp4")
     rp.add_argument("--every", type=int, default=1, help="keep one tick in this many (default 1: all)")
@@ -50,7 +54,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def replay(out: str | Path, seed: int = 0, ticks: int = 3600, red: str = "default", blue: str = "default",
            every: int = 1, show_states: bool = False) -> Path:  # fmt: skip
     """Record the match and write ``out`` (format by suffix); returns the path written."""
-    from fuzzyrl.envs.soccer.recording import record_match, team_handler
+    from fuzzyrl.envs.soccer.recording import match_params, record_match, team_handlers
 
     where = "soccer replay"
 
@@ -60,8 +64,7 @@ def replay(out: str | Path, seed: int = 0, ticks: int = 3600, red: str = "defaul
         raise ConfigError(f"{where}: -o {str(out)!r} must end in one of {', '.join(REPLAY_SUFFIXES)}")
     if not path.parent.is_dir():
         raise ConfigError(f"{where}: -o {str(out)!r}: the folder {str(path.parent)!r} does not exist")
-    team_handler(red, "red", where)
-    team_handler(blue, "blue", where)
+    match_params([team_handlers(red, "red", where)[1], team_handlers(blue, "blue", where)[1]], None, where)
     if suffix != ".html":
         from fuzzyrl.envs.window import optional_import
 

@@ -100,8 +100,12 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     steer to the support spot (32), switch to SupportAttacker (16), switch to Wait (8), find
     support (4), pass to the requester (2, only on PassToMe with the ball kickable), go to the
     receiving position (1, only on ReceiveBall).  Invalid components do nothing.  With
-    `actions=4`: `Discrete(4)`, the default handler's four branches: 0 receive, 1 support,
-    2 wait, 3 accept the pass request (see `fuzzyrl.envs.soccer.decision`).
+    `params=SoccerParams(act_semantics="thesis")` the number is read as the thesis's `act`
+    does (`toVect` without leading zeros: every action but 0 begins with the switch to
+    ReceiveBall; state switches exit and re-enter; the pass needs only the PassToMe message).
+    With `actions=4`: `Discrete(4)`, the default handler's four branches: 0 receive, 1 support,
+    2 wait, 3 accept the pass request (see `fuzzyrl.envs.soccer.decision`; our design, the
+    thesis does not name its four), or the four component masks of `macro_actions`.
 
     ## Observation Space
     `Discrete(128)`: 7 booleans, most significant first: in SupportAttacker (64), team has
@@ -157,6 +161,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     | `params` | `None` | a `SoccerParams` to change the game's numbers |
     | `engine` | `"compiled"` | `"compiled"` (one Numba kernel) or `"python"` (the reference, any opponent) |
     | `goal_ends_episode` | `True` | `False`: the thesis's bootstrap from the decision after the goal |
+    | `macro_actions` | `None` | with `actions=4`: four other 7-bit component masks as the macro actions |
 
     ## References
     M. Buckland, *Programming Game AI by Example*, Wordware, 2005, ch. 4.
@@ -174,10 +179,20 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         self, render_mode: str | None = None, actions: int = 128, learners: str | int | list[int] = "team",
         team: int = RED, opponent: Handler = None, max_episode_ticks: int = 36_000, continue_match: bool = True,
         params: SoccerParams | None = None, engine: str = "compiled", goal_ends_episode: bool = True,
+        macro_actions: tuple[int, int, int, int] | None = None,
     ) -> None:  # fmt: skip
         where = "SimpleSoccerEnv"
         if actions not in (128, 4):
             raise ConfigError(f"{where}: actions={actions!r} is not allowed; choose one of 128, 4")
+        if macro_actions is not None:
+            macros = list(macro_actions) if isinstance(macro_actions, (list, tuple)) else []
+            if (actions != 4 or len(macros) != 4
+                    or any(isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 0 <= m < 128
+                           for m in macros)):  # fmt: skip
+                raise ConfigError(f"{where}: macro_actions={macro_actions!r} must be four 7-bit component masks "
+                                  "(integers 0–127), with actions=4")  # fmt: skip
+            macro_actions = (int(macros[0]), int(macros[1]), int(macros[2]), int(macros[3]))
+        self.macro_actions = macro_actions
         if team not in (0, 1):
             raise ConfigError(f"{where}: team={team!r} is not allowed; choose one of 0 (red), 1 (blue)")
         if render_mode is not None:
@@ -267,8 +282,12 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         if not 0 <= a < self.n_actions:
             raise ValueError(f"action {action!r} is outside Discrete({self.n_actions})")
         if g.first_decision() is not None:
-            mask = (dp.act_components(a, self.params.act_semantics) if self.n_actions == 128
-                    else dp.four_action_mask(a, self._state))  # fmt: skip
+            if self.n_actions == 128:
+                mask = dp.act_components(a, self.params.act_semantics)
+            elif self.macro_actions is not None:
+                mask = self.macro_actions[a]
+            else:
+                mask = dp.four_action_mask(a, self._state)
             g.decide(mask)
         left = self.max_episode_ticks - (g.tick_count - self._episode_start)
         reward, terminated, truncated = advance_to_decision(g, self.team, left, self.goal_ends_episode, self._on_tick())

@@ -124,7 +124,8 @@ class SoccerParams:
             value = getattr(self, f.name)
             if f.name == "act_semantics":
                 if value not in ACT_SEMANTICS:
-                    raise ConfigError(f"SoccerParams: act_semantics={value!r}; choose one of {', '.join(ACT_SEMANTICS)}")
+                    choices = ", ".join(ACT_SEMANTICS)
+                    raise ConfigError(f"SoccerParams: act_semantics={value!r}; choose one of {choices}")
             elif f.name in SWITCHES:
                 if not isinstance(value, bool):
                     raise ConfigError(f"SoccerParams: {f.name}={value!r} must be True or False")

@@ -12,7 +12,8 @@ alone.  :func:`play_match` plays a match with the scripted or random handlers (B
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -31,6 +32,7 @@ from fuzzyrl.envs.soccer.codes import (
 )
 from fuzzyrl.envs.soccer.game import Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
+from fuzzyrl.errors import ConfigError
 
 ROLE_NAMES = {KEEPER: "keeper", ATTACKER: "attacker", DEFENDER: "defender"}
 TEAM_NAMES = ("red", "blue")
@@ -132,17 +134,46 @@ def team_handler(value: Any, name: str, where: str) -> Handler:
     return None if choice == "default" else dp.random_policy
 
 
+def team_handlers(value: Any, name: str, where: str) -> tuple[list[Handler], str | None]:
+    """A team's five handlers (keeper first) from ``"default"``, ``"random"`` or the path of a
+    learner's tables (a ``.zip`` of :func:`.learned.save_learner_tables`: its greedy tables),
+    and the act semantics a learner file was trained under (None for the names)."""
+    if isinstance(value, (str, Path)) and str(value).lower().endswith(".zip"):
+        from fuzzyrl.envs.soccer.learned import load_learner_tables
+
+        learner = load_learner_tables(value)
+        return [None, *learner.handlers()], learner.act_semantics
+    return [team_handler(value, name, where)] * TEAM_SIZE, None
+
+
+def match_params(semantics: list[str | None], params: SoccerParams | None, where: str) -> SoccerParams:
+    """``params`` with the act semantics the learner files were trained under (they must agree)."""
+    wanted = {s for s in semantics if s is not None}
+    p = params or SoccerParams()
+    if len(wanted) > 1:
+        raise ConfigError(f"{where}: the two learner files were trained under different act semantics "
+                          f"({' and '.join(sorted(wanted))}); one match has one")  # fmt: skip
+    if wanted:
+        sem = wanted.pop()
+        if params is not None and params.act_semantics != sem:
+            raise ConfigError(f"{where}: params.act_semantics={params.act_semantics!r}, but the learner file was "
+                              f"trained under {sem!r}")  # fmt: skip
+        p = replace(p, act_semantics=sem)
+    return p
+
+
 def play_match(ticks: int, seed: int = 0, red: str = "default", blue: str = "default", every: int = 1,
                params: SoccerParams | None = None, where: str = "play_match") -> Iterator[Frame]:  # fmt: skip
     """The frames of a new match from ``seed`` as it is played: the first, then one every
-    ``every`` ticks up to tick ``ticks`` (``ticks // every + 1`` frames).  The arguments are
-    checked at once, before the first frame is asked for."""
+    ``every`` ticks up to tick ``ticks`` (``ticks // every + 1`` frames).  ``red``/``blue``:
+    ``"default"``, ``"random"`` or a learner's tables file (``.zip``), played greedily under
+    the act semantics stored in it.  The arguments are checked at once, before the first frame
+    is asked for."""
     ticks = v.check_int("ticks", ticks, 1, where=where)
     seed = v.check_int("seed", seed, 0, where=where)
     every = v.check_int("every", every, 1, where=where)
-    red_handler, blue_handler = team_handler(red, "red", where), team_handler(blue, "blue", where)
-    handlers = [red_handler if i < TEAM_SIZE else blue_handler for i in range(N_PLAYERS)]
-    game = SoccerGame(np.random.default_rng(seed), params, handlers)
+    (red_h, red_sem), (blue_h, blue_sem) = team_handlers(red, "red", where), team_handlers(blue, "blue", where)
+    game = SoccerGame(np.random.default_rng(seed), match_params([red_sem, blue_sem], params, where), red_h + blue_h)
     return _frames(game, ticks, every)
 
 
