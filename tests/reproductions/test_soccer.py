@@ -71,3 +71,49 @@ def test_a_learner_records_goals_and_the_states_before_them() -> None:
 def test_scripted_match_runs_table_policies_inside_the_kernel() -> None:
     m = ScriptedMatch(dp.scripted_with_exploration(0.1), seed=2)
     assert play(m, 3) == "" and len(m.scorers) == 3
+
+
+def test_pooled_interval_is_the_ratio_of_totals_with_a_positive_log_scale_interval() -> None:
+    from fuzzyrl.reproductions.soccer import pooled_interval
+
+    r, lo, hi = pooled_interval([10, 20, 30], [30, 40, 80])  # 150 / 60
+    assert math.isclose(r, 2.5) and 0 < lo < r < hi
+    # by hand: residuals C − R·S = 5, −10, 5; var = 150 · 3/2 / 60²; half-width t₂ · se / R on log(R)
+    se = math.sqrt(150 * 1.5) / 60
+    assert math.isclose(math.log(hi / r), 4.302653 * se / 2.5, rel_tol=1e-4)
+    assert math.isclose(math.log(r / lo), math.log(hi / r))
+    wild = pooled_interval([1, 30, 2], [60, 5, 70])  # a spread that a linear interval would take below 0
+    assert wild[1] > 0 and wild[1] < wild[0] < wild[2]
+    assert pooled_interval([0], [12]) == [12.0, 12.0, 12.0]  # scored 0 counts as 1
+
+
+def test_log_mean_interval_stays_positive() -> None:
+    from fuzzyrl.reproductions.soccer import log_mean_interval, seed_interval
+
+    values = [0.5, 9.0, 1.0]
+    assert seed_interval(values)[1] < 0  # the t-interval of the mean goes below zero
+    m, lo, hi = log_mean_interval(values)
+    assert math.isclose(m, np.mean(values)) and 0 < lo < m < hi
+
+
+def test_per_player_tables_blue_side_and_other_macro_actions() -> None:
+    from fuzzyrl.reproductions.soccer import MACRO_SETS
+
+    per = LearnerMatch(4, seed=2, semantics="thesis", tables="per_player")
+    assert play(per, 3) == "" and len(per.agents) == 4
+    visits = [int(np.asarray(a.visits).sum()) for a in per.agents]
+    assert sum(visits) > 0 and sum(visits) <= per.decisions  # each player's first decision has no update yet
+    blue = LearnerMatch(4, seed=2, team=1)
+    assert play(blue, 3) == ""
+    info = blue.env._info()
+    assert blue.env.learners == [6, 7, 8, 9]
+    assert [blue.scorers.count(0), blue.scorers.count(1)] == [info["goals_scored"], info["goals_conceded"]]
+    other = LearnerMatch(4, seed=2, macro_actions=MACRO_SETS["single_components"])
+    assert play(other, 3) == "" and other.env.macro_actions == (64, 16, 8, 2)
+
+
+def test_random_play_by_some_players_leaves_the_others_scripted() -> None:
+    m = ScriptedMatch(dp.random_policy, seed=1, semantics="thesis", players=(3,))
+    assert [h is dp.random_policy for h in m.game.handlers[:5]] == [False, False, False, True, False]
+    assert m.game.params.act_semantics == "thesis"
+    assert play(m, 2) == ""

@@ -74,3 +74,21 @@ def test_gif_palette_refuses_foreign_colours() -> None:
     img[0, 0] = (1, 2, 3)
     with pytest.raises(ConfigError, match="palette"):
         palette_indices(img)
+
+
+def test_record_every_tick_keeps_every_tick_of_the_env(tmp_path) -> None:
+    import gymnasium
+
+    from fuzzyrl.envs.soccer.video import RecordEveryTick
+
+    env = gymnasium.make("fuzzyrl/SimpleSoccer-v0", actions=4, render_mode="rgb_array_list", engine="python")
+    rec = RecordEveryTick(env, str(tmp_path), episode_trigger=lambda e: True, disable_logger=True)
+    rec.reset(seed=0)
+    assert len(rec.recorded_frames) == env.unwrapped.game.tick_count + 1  # kick-off picture, then every tick
+    for _ in range(3):
+        rec.step(0)
+    ticks = env.unwrapped.game.tick_count
+    assert ticks > 3 and len(rec.recorded_frames) == ticks + 1
+    assert rec.recorded_frames[-1].shape == (400, 700, 3)
+    rec.close()
+    assert list(tmp_path.glob("*.mp4"))

@@ -151,7 +151,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     ## Arguments
     | argument | default | meaning |
     |----------|---------|---------|
-    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3), `"ansi"` or `"human"` (a pygame window, every tick) |
+    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3, the picture at the decision), `"rgb_array_list"` (every tick's picture since the last `render()`; `fuzzyrl.envs.soccer.video.RecordEveryTick` makes a video of them), `"ansi"` or `"human"` (a pygame window, every tick) |
     | `actions` | `128` | `128` (7-bit masks) or `4` (the default's branches) |
     | `learners` | `"team"` | `"team"`, a field player 1–4, or a list of them |
     | `team` | `0` | the learners' team, 0 red (left goal) or 1 blue |
@@ -173,7 +173,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
       rewards and the book's behaviours (`SoccerParams` switches) came later in v0.
     """
 
-    metadata = {"render_modes": ["rgb_array", "ansi", "human"], "render_fps": TICKS_PER_SECOND}
+    metadata = {"render_modes": ["rgb_array", "rgb_array_list", "ansi", "human"], "render_fps": TICKS_PER_SECOND}
 
     def __init__(
         self, render_mode: str | None = None, actions: int = 128, learners: str | int | list[int] = "team",
@@ -213,6 +213,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         self.observation_space = spaces.Discrete(dp.N_STATES)
         self.action_space = spaces.Discrete(actions)  # type: ignore[assignment]
         self.game: Match | None = None
+        self._tick_frames: list[np.ndarray] = []  # rgb_array_list: every tick's picture since the last render()
         self._state = 0
         self._episode_start = 0
         self._carry = 0.0
@@ -242,8 +243,15 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         return reward
 
     def _on_tick(self) -> Callable[[], Any] | None:
-        """In human mode the window shows every tick (the match is played one tick at a time)."""
+        """In human mode the window shows every tick, in ``rgb_array_list`` mode every tick's
+        picture is kept (the match is played one tick at a time)."""
+        if self.render_mode == "rgb_array_list":
+            return self._keep_frame
         return self.render if self.render_mode == "human" else None
+
+    def _keep_frame(self) -> None:
+        assert self.game is not None
+        self._tick_frames.append(render_rgb(self.game))  # type: ignore[arg-type]
 
     def _stalled(self) -> bool:
         g = self.game
@@ -268,6 +276,9 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
             self.game = self._new_game()
             self._carry = 0.0
         assert self.game is not None
+        if self.render_mode == "rgb_array_list":
+            self._tick_frames = []
+            self._keep_frame()
         self._episode_start = self.game.tick_count
         self._carry += self._play_to_decision()
         info = self._info()
@@ -301,6 +312,9 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     def render(self) -> Any:
         if self.game is None:
             return None
+        if self.render_mode == "rgb_array_list":  # every tick since the last call (Gymnasium's *_list modes)
+            frames, self._tick_frames = self._tick_frames, []
+            return frames
         if self.render_mode in ("rgb_array", "human"):
             return self.present(render_rgb(self.game))  # type: ignore[arg-type]
         if self.render_mode == "ansi":

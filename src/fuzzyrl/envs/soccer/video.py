@@ -10,6 +10,7 @@ written under a temporary name and renamed when complete: a failed export leaves
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from collections.abc import Iterator
@@ -86,3 +87,30 @@ def write_video(recording: Recording, path: str | Path, every: int | None = None
     finally:
         partial.unlink(missing_ok=True)
     return path
+
+
+@functools.lru_cache(maxsize=1)
+def record_every_tick_class() -> type:
+    """:class:`RecordEveryTick`, built on first use (Gymnasium's RecordVideo needs moviepy)."""
+    from gymnasium.wrappers import RecordVideo
+
+    class RecordEveryTick(RecordVideo):  # type: ignore[misc]
+        """Gymnasium's ``RecordVideo`` keeping every frame of an ``rgb_array_list`` env's
+        ``render()`` (``RecordVideo`` itself keeps the last one per step): over
+        ``SimpleSoccer-v0`` with ``render_mode="rgb_array_list"`` the video has every tick of
+        play, not one frame per decision, at the env's 60 frames per second."""
+
+        def _capture_frame(self) -> None:
+            frames = self.env.render()
+            if isinstance(frames, list):
+                self.recorded_frames += frames
+            elif isinstance(frames, np.ndarray):
+                self.recorded_frames.append(frames)
+
+    return RecordEveryTick
+
+
+def __getattr__(name: str) -> type:
+    if name == "RecordEveryTick":
+        return record_every_tick_class()
+    raise AttributeError(name)
