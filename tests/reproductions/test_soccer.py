@@ -117,3 +117,20 @@ def test_random_play_by_some_players_leaves_the_others_scripted() -> None:
     assert [h is dp.random_policy for h in m.game.handlers[:5]] == [False, False, False, True, False]
     assert m.game.params.act_semantics == "thesis"
     assert play(m, 2) == ""
+
+
+def test_jobs_give_the_same_matches_in_worker_processes(tmp_path) -> None:
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    from fuzzyrl.reproductions.base import ReproContext
+    from fuzzyrl.reproductions.soccer import _job, _map
+
+    specs = [("thesis", "random_4", 1, 3), ("fuzzyrl", "learner4", 2, 3)]
+    ctx = ReproContext("soccer", tmp_path, quiet=True)
+    here = _map(None, _job, specs, ctx, "here")
+    with cf.ProcessPoolExecutor(2, mp.get_context("spawn")) as pool:
+        there = _map(pool, _job, specs, ctx, "there")
+    assert [h["scorers"] for h in here] == [t["scorers"] for t in there]
+    assert [h["ticks"] for h in here] == [t["ticks"] for t in there]
+    assert np.array_equal(here[1]["q_tables"], there[1]["q_tables"])

@@ -165,3 +165,30 @@ def test_the_env_plays_like_the_same_table_inside_the_kernel() -> None:
         obs, *_ = env.step(table[int(obs)])
     inside = simulate(env.game.tick_count, seed=2, home=table_policy(np.array(table), actions=4))
     assert env.game.counts() == inside and inside["goals_home"] + inside["goals_away"] > 5
+
+
+def test_the_env_reads_its_actions_with_the_act_semantics() -> None:
+    from fuzzyrl.envs.soccer import decision as dp
+    from fuzzyrl.envs.soccer.params import SoccerParams
+
+    def trajectory(env: SimpleSoccerEnv, actions: list[int]) -> list[tuple[int, float, int]]:
+        obs, _ = env.reset(seed=4)
+        out = []
+        for a in actions:
+            obs, r, _, _, info = env.step(a)
+            out.append((int(obs), r, info["ticks"]))
+        return out
+
+    thesis = SimpleSoccerEnv(params=SoccerParams(act_semantics="thesis"), goal_ends_episode=False)
+    ours = SimpleSoccerEnv(goal_ends_episode=False)
+    # toVect(1) = [1], toVect(3) = [1, 1], toVect(36) = [1, 0, 0, 1, 0, 0]: ReceiveBall (+ spot) (+ Wait)
+    seq = [1, 3, 36, 0] * 8
+    assert trajectory(thesis, seq) == trajectory(ours, [dp.thesis_components(a) for a in seq])
+    assert trajectory(thesis, seq) != trajectory(ours, seq)
+    macro = SimpleSoccerEnv(actions=4, macro_actions=(64, 96, 72, 0), goal_ends_episode=False)
+    assert trajectory(macro, [0, 1, 2, 3] * 8) == trajectory(ours, [64, 96, 72, 0] * 8)
+    for bad in ((1, 2, 3), (1, 2, 3, 128), (1.5, 2, 3, 4)):
+        with pytest.raises(ConfigError, match="macro_actions"):
+            SimpleSoccerEnv(actions=4, macro_actions=bad)  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match="macro_actions"):
+        SimpleSoccerEnv(actions=128, macro_actions=(0, 1, 2, 3))

@@ -2,7 +2,7 @@
 compiled one (:mod:`.compiled`): players, roles, states, messages, kick kinds, scorer roles.
 
 Players are rows 0–9: 0–4 red (defends the left goal), 5–9 blue; within a team row 0 is the
-keeper, 1–2 the attackers, 3–4 the defenders (Buckland 2005, ch. 4; SOCCER_FACTS §2).
+keeper, 1–2 the attackers, 3–4 the defenders (Buckland 2005, ch. 4).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ TEAM_STATE_NAMES = ("Defending", "Attacking", "PrepareForKickOff")
 MSG_RECEIVE_BALL, MSG_PASS_TO_ME, MSG_SUPPORT_ATTACKER, MSG_GO_HOME, MSG_WAIT = range(1, 6)
 MESSAGE_NAMES = {1: "ReceiveBall", 2: "PassToMe", 3: "SupportAttacker", 4: "GoHome", 5: "Wait"}
 
-# home regions [keeper, attacker, attacker, defender, defender] (SOCCER_FACTS §2)
+# home regions [keeper, attacker, attacker, defender, defender] (Buckland 2005, ch. 4)
 HOME_REGIONS = {
     (RED, DEFENDING): (16, 9, 11, 12, 14),
     (RED, ATTACKING): (16, 3, 5, 9, 13),

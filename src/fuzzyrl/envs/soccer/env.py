@@ -151,7 +151,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     ## Arguments
     | argument | default | meaning |
     |----------|---------|---------|
-    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3, the picture at the decision), `"rgb_array_list"` (every tick's picture since the last `render()`; `fuzzyrl.envs.soccer.video.RecordEveryTick` makes a video of them), `"ansi"` or `"human"` (a pygame window, every tick) |
+    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3, at the decision), `"rgb_array_list"`, `"ansi"`, `"human"` |
     | `actions` | `128` | `128` (7-bit masks) or `4` (the default's branches) |
     | `learners` | `"team"` | `"team"`, a field player 1–4, or a list of them |
     | `team` | `0` | the learners' team, 0 red (left goal) or 1 blue |
@@ -162,6 +162,10 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     | `engine` | `"compiled"` | `"compiled"` (one Numba kernel) or `"python"` (the reference, any opponent) |
     | `goal_ends_episode` | `True` | `False`: the thesis's bootstrap from the decision after the goal |
     | `macro_actions` | `None` | with `actions=4`: four other 7-bit component masks as the macro actions |
+
+    `"human"` shows a pygame window, every tick.  `"rgb_array_list"`: `render()` returns every
+    tick's picture since its last call; `fuzzyrl.envs.soccer.video.RecordEveryTick` (a
+    `RecordVideo` that keeps a list's frames) makes a video of every tick.
 
     ## References
     M. Buckland, *Programming Game AI by Example*, Wordware, 2005, ch. 4.

@@ -1,7 +1,7 @@
 """Simple Soccer: the match, its team and player state machines and messages (the readable
 Python reference; :mod:`.compiled` runs the same match in one compiled kernel).
 
-Buckland (2005, ch. 4) as summarised in SOCCER_FACTS §2–3 and Costello (2007 §4).  Ten
+Buckland (2005, ch. 4, and the code that accompanies the book) and Costello (2007 §4).  Ten
 players in arrays (rows 0–4 red, 5–9 blue; within a team row 0 is the keeper, 1–2 the
 attackers, 3–4 the defenders), one ball.  A tick: the ball moves (goal check), each team
 finds its player closest to the ball and runs its state machine, then its keeper's and its

@@ -2,7 +2,7 @@
 
 Screen coordinates: x to the right, y down.  The playing area is the window inset by 20 px;
 the left goal is red's, the right goal blue's.  Regions: 6 × 3, index = 17 − (column·3 + row),
-column 0 at the left, row 0 at the top (SOCCER_FACTS §2).
+column 0 at the left, row 0 at the top (Buckland 2005, ch. 4).
 """
 
 from __future__ import annotations
@@ -131,7 +131,7 @@ def pass_safe_from_opponent(
     opp_speed: float, force: float, p: SoccerParams,
 ) -> bool:  # fmt: skip
     """Whether a pass from (fx, fy) to (tx, ty) kicked with ``force`` is safe from the opponent
-    at (ox, oy) (SOCCER_FACTS §2 "Pass safety"): in the pass's frame an opponent behind the
+    at (ox, oy) (Buckland 2005, ch. 4, "pass safety"): in the pass's frame an opponent behind the
     passer is safe; one farther than the target is safe when the receiver is closer to the
     target than it (or there is no receiver); otherwise it can reach max speed × t + ball
     radius + its radius sideways in the ball's time t to its x, and must be farther than that."""

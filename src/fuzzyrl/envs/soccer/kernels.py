@@ -1,4 +1,4 @@
-"""Numba kernels for the team reasoning that runs every tick (Buckland 2005, ch. 4; SOCCER_FACTS §2).
+"""Numba kernels for the team reasoning that runs every tick (Buckland 2005, ch. 4).
 
 The state machines of :mod:`.game` (the readable Python match) and of :mod:`.compiled` (the
 compiled one) both call these: pass safety against the five opponents, the can-shoot test,

@@ -1,10 +1,10 @@
-"""Simple Soccer's parameters (Buckland 2005, ch. 4; SOCCER_FACTS §2).
+"""Simple Soccer's parameters (Buckland 2005, ch. 4).
 
 Units are pixels and ticks; the game runs at 60 ticks per second.  Every number below is the
 book's, except where a comment says *ours* (a choice the sources leave open).
 
-**Switches.**  The boolean fields turn behaviours of the book's own code on or off (SOCCER_FACTS
-§3, issue 12 §2); the defaults are the book's, the other setting is the first version of this
+**Switches.**  The boolean fields turn behaviours of the book's own code on or off (the chapter-4
+source that accompanies the book); the defaults are the book's, the other setting is the first version of this
 game (:meth:`SoccerParams.first_version`).  Our fixes of the book's two defects (shot targets
 sampled across the goal mouth; no stalls, see ``loose_ball_seconds``) are not switches.
 

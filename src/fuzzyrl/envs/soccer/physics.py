@@ -1,4 +1,4 @@
-"""Ball and player physics over arrays (Buckland 2005, ch. 4; SOCCER_FACTS §2).
+"""Ball and player physics over arrays (Buckland 2005, ch. 4).
 
 Pure functions on NumPy arrays of the ten players (rows 0–4 red, 5–9 blue; rows 0 and 5 the
 keepers) and the ball, Numba-compiled (``cache=True``) so that the Python match and the

@@ -94,7 +94,7 @@ def record_every_tick_class() -> type:
     """:class:`RecordEveryTick`, built on first use (Gymnasium's RecordVideo needs moviepy)."""
     from gymnasium.wrappers import RecordVideo
 
-    class RecordEveryTick(RecordVideo):  # type: ignore[misc]
+    class RecordEveryTick(RecordVideo):
         """Gymnasium's ``RecordVideo`` keeping every frame of an ``rgb_array_list`` env's
         ``render()`` (``RecordVideo`` itself keeps the last one per step): over
         ``SimpleSoccer-v0`` with ``render_mode="rgb_array_list"`` the video has every tick of
