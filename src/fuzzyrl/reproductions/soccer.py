@@ -354,12 +354,14 @@ def _map(pool: cf.ProcessPoolExecutor | None, fn: Any, specs: list[Any], ctx: Re
     return [f.result() for f in ctx.track(futures, label)]
 
 
-def _eval_job(spec: tuple[str, str, int, int, np.ndarray, float]) -> list[int]:
+def _eval_job(spec: tuple[str, str, int, int, np.ndarray, float]) -> dict[str, Any]:
+    """A learned greedy table (ε-exploring) against the scripted team: its goals' scorers."""
     sem, name, seed, goals, table, eps = spec
+    c0 = time.process_time()
     e = ScriptedMatch(dp.table_policy(table, epsilon=eps, actions=4 if name == "learner4" else 128),
                       10_000 + seed, sem)  # fmt: skip
     play(e, goals)
-    return e.scorers
+    return {"scorers": e.scorers, "cpu": time.process_time() - c0}
 
 
 @reproduction(
@@ -400,11 +402,12 @@ def run(ctx: ReproContext) -> Findings:
         eval_out = _map(pool, _eval_job, evals, ctx, f"greedy tables, {eval_goals} goals each")
         greedy: dict[str, list[float]] = {}
         for (sem, name, _, _, _, eps), sc in zip(evals, eval_out, strict=True):
-            greedy.setdefault(f"{sem}/{name}_greedy_eps{eps:g}", []).append(overall_ratio(sc))
+            greedy.setdefault(f"{sem}/{name}_greedy_eps{eps:g}", []).append(overall_ratio(sc["scorers"]))
         long_run: dict[str, Any] = {}
         if long_goals:
             long_run = long_future.result() if long_future is not None else _long_job(seeds[0], long_goals)
-        cpu_workers = sum(o["cpu"] for o in outs) if pool else 0.0
+        # the worker processes' CPU time (this process's own is counted by process_time below)
+        cpu_workers = sum(o["cpu"] for o in [*outs, *eval_out]) + float(long_run.get("cpu", 0.0)) if pool else 0.0
     finally:
         if pool is not None:
             pool.shutdown()
