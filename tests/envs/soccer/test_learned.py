@@ -86,3 +86,24 @@ def test_replay_cli_takes_a_learner_file_for_either_side(tmp_path: Path, capsys:
     assert out.stat().st_size > 1000
     assert main(["soccer", "replay", "--red", str(tmp_path / "missing.zip"), "--ticks", "10", "-o", str(out)]) == 2
     assert "no such save file" in capsys.readouterr().err
+
+
+def test_an_agent_trained_on_the_env_is_saved_with_the_envs_act_semantics(tmp_path: Path) -> None:
+    from fuzzyrl.agents import QLearning
+    from fuzzyrl.envs.soccer.env import SimpleSoccerEnv
+    from fuzzyrl.envs.soccer.learned import save_agent_tables
+    from fuzzyrl.envs.soccer.params import SoccerParams
+
+    env = SimpleSoccerEnv(actions=4, team=1, params=SoccerParams(act_semantics="thesis"),
+                          macro_actions=(64, 16, 8, 2))  # fmt: skip
+    agent = QLearning(env, seed=0)
+    agent.learn(total_timesteps=30)
+    learner = load_learner_tables(save_agent_tables(agent, tmp_path / "a.zip"))
+    assert (learner.act_semantics, learner.actions, learner.team, learner.macro_actions) == ("thesis", 4, 1,
+                                                                                             (64, 16, 8, 2))
+    assert np.array_equal(learner.q_tables[0], np.asarray(agent.q_table))
+    assert set(learner.handlers()[0].masks.tolist()) <= {64, 16, 8, 2}
+    with pytest.raises(ConfigError, match="SimpleSoccerEnv"):
+        import gymnasium
+
+        save_agent_tables(QLearning(gymnasium.make("FrozenLake-v1"), seed=0), tmp_path / "b.zip")

@@ -6,7 +6,8 @@ players, or one per field player (1–4, attackers then defenders); the action s
 the four macro actions when they are not ours, the act semantics the tables were learned
 under (``"fuzzyrl"`` or ``"thesis"``, see :mod:`.decision`: the same table plays differently
 under the other one), the side it learned on and a note.  :func:`load_learner_tables` checks
-every entry before anything is built; :meth:`SoccerLearner.handlers` turns the tables into
+every entry before anything is built (:func:`save_agent_tables` writes an agent trained on
+:class:`.SimpleSoccerEnv`, reading these from the env); :meth:`SoccerLearner.handlers` turns the tables into
 greedy :class:`~.decision.TablePolicy` handlers (argmax, the lowest action among ties) for
 :func:`.recording.record_match` or a :class:`.CompiledMatch`.
 """
@@ -76,6 +77,20 @@ def save_learner_tables(path: str | Path, q_tables: np.ndarray, *, actions: int,
     meta = {"actions": int(actions), "act_semantics": act_semantics, "team": int(team),
             "macro_actions": None if macro_actions is None else [int(m) for m in macro_actions], "note": str(note)}
     return write_archive(path, KIND, VERSION, meta, {"q_tables": q})
+
+
+def save_agent_tables(agent: Any, path: str | Path, note: str = "") -> Path:
+    """Write a tabular agent's Q-table (``agent.q_table``, e.g. :class:`~fuzzyrl.agents.QLearning`)
+    trained on a :class:`.SimpleSoccerEnv` with the env's action set, macro actions, side and
+    act semantics."""
+    from fuzzyrl.envs.soccer.env import SimpleSoccerEnv
+
+    env = getattr(getattr(agent, "env", None), "unwrapped", None)
+    if not isinstance(env, SimpleSoccerEnv):
+        raise ConfigError(f"save_agent_tables: {type(agent).__name__}'s env is not a SimpleSoccerEnv")
+    return save_learner_tables(path, np.asarray(agent.q_table, dtype=np.float64), actions=env.n_actions,
+                               act_semantics=env.params.act_semantics, team=env.team,
+                               macro_actions=env.macro_actions, note=note)  # fmt: skip
 
 
 def load_learner_tables(path: str | Path, limits: LoadLimits | None = None) -> SoccerLearner:
