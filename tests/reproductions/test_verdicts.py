@@ -140,7 +140,8 @@ def test_single_run_reaches_every_outcome() -> None:
     assert v.single_run(10.0, runs, 1.0).outcome == "agrees"
     assert v.single_run(12.0, runs, 1.0).outcome == "disagrees"
     spread = 10.0 + rng.normal(0, 2.0, 20)
-    assert v.single_run(10.0, spread, 1.0).outcome == "inconclusive"
+    wide = v.single_run(10.0, spread, 1.0)
+    assert wide.outcome == "inconclusive" and "more runs cannot narrow it" in wide.note
     assert v.single_run(10.0, 10.0 * np.exp(rng.normal(0, 0.01, 10)), 0.1, scale="log").outcome == "agrees"
 
 
@@ -173,6 +174,14 @@ def test_proportion_reaches_every_outcome() -> None:
     assert v.proportion(20, 30, 0.2, at_most=True).outcome == "disagrees"
     with pytest.raises(ConfigError, match="not a count"):
         v.proportion(31, 30, 0.5)
+
+
+def test_all_of_needs_every_case() -> None:
+    yes, no, maybe = v.check(True, "t", "1"), v.check(False, "t", "2"), v.inconclusive("t", "3", note="why")
+    assert v.all_of({"a": yes, "b": yes}).outcome == "agrees"
+    assert v.all_of({"a": yes, "b": maybe}).outcome == "inconclusive"
+    both = v.all_of({"a": maybe, "b": no})
+    assert both.outcome == "disagrees" and both.n == "a: 3; b: 2" and both.note == "a: why"
 
 
 def test_check_is_pass_or_fail() -> None:
@@ -256,3 +265,44 @@ def test_comparison_derives_agrees_from_its_verdict_and_writes_the_fields() -> N
         Comparison("q", 1, 2, True, verdict=v.check(False, "t"))
     with pytest.raises(ConfigError, match="outcome"):
         v.Verdict("maybe", "", "", "", "")  # type: ignore[arg-type]
+
+
+# ------------------------------------------------------------------ properties
+_MIRROR = {"agrees": "disagrees", "disagrees": "agrees", "inconclusive": "inconclusive"}
+
+
+def test_direction_is_antisymmetric_and_lower_is_better_mirrors_higher() -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    values = st.lists(st.integers(-5, 5).map(float), min_size=2, max_size=12)
+
+    @settings(max_examples=150, deadline=None)
+    @given(values, values, st.booleans())
+    def check_pair(a: list[float], b: list[float], paired: bool) -> None:
+        if paired:
+            b = (b * 12)[: len(a)]
+        forward = v.direction(a, b, paired=paired)
+        assert v.direction(b, a, paired=paired).outcome == _MIRROR[forward.outcome]
+        flipped = v.direction([-x for x in a], [-x for x in b], paired=paired, higher_is_better=False)
+        assert flipped.outcome == forward.outcome
+
+    check_pair()
+
+
+def test_hodges_lehmann_interval_inverts_the_rank_tests() -> None:
+    """Without ties the one-sided rank test shows A > B exactly when the distribution-free
+    interval's lower end is above 0 (and the reverse test when its upper end is below 0)."""
+    rng = np.random.default_rng(21)
+    for trial in range(300):
+        m, n = int(rng.integers(3, 30)), int(rng.integers(3, 30))
+        shift = rng.normal(0, 0.8)
+        a, b = rng.normal(shift, 1, m), rng.normal(0, 1, n)
+        _, lo, hi = v.hodges_lehmann(a, b)
+        assert (v.mann_whitney(a, b)[1] < ALPHA) == (lo > 0), trial
+        assert (v.mann_whitney(b, a)[1] < ALPHA) == (hi < 0), trial
+        d = rng.normal(shift, 1, m)
+        _, lo, hi = v.hodges_lehmann(d)
+        assert (v.wilcoxon(d)[1] < ALPHA) == (lo > 0), trial
+    est, lo, hi = v.hodges_lehmann([1.0, 2.0, 3.0], [0.0])
+    assert est == 2.0 and lo <= est <= hi
