@@ -100,8 +100,12 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     steer to the support spot (32), switch to SupportAttacker (16), switch to Wait (8), find
     support (4), pass to the requester (2, only on PassToMe with the ball kickable), go to the
     receiving position (1, only on ReceiveBall).  Invalid components do nothing.  With
-    `actions=4`: `Discrete(4)`, the default handler's four branches: 0 receive, 1 support,
-    2 wait, 3 accept the pass request (see `fuzzyrl.envs.soccer.decision`).
+    `params=SoccerParams(act_semantics="thesis")` the number is read as the thesis's `act`
+    does (`toVect` without leading zeros: every action but 0 begins with the switch to
+    ReceiveBall; state switches exit and re-enter; the pass needs only the PassToMe message).
+    With `actions=4`: `Discrete(4)`, the default handler's four branches: 0 receive, 1 support,
+    2 wait, 3 accept the pass request (see `fuzzyrl.envs.soccer.decision`; our design, the
+    thesis does not name its four), or the four component masks of `macro_actions`.
 
     ## Observation Space
     `Discrete(128)`: 7 booleans, most significant first: in SupportAttacker (64), team has
@@ -147,7 +151,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     ## Arguments
     | argument | default | meaning |
     |----------|---------|---------|
-    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3), `"ansi"` or `"human"` (a pygame window, every tick) |
+    | `render_mode` | `None` | `"rgb_array"` (400 × 700 × 3, at the decision), `"rgb_array_list"`, `"ansi"`, `"human"` |
     | `actions` | `128` | `128` (7-bit masks) or `4` (the default's branches) |
     | `learners` | `"team"` | `"team"`, a field player 1–4, or a list of them |
     | `team` | `0` | the learners' team, 0 red (left goal) or 1 blue |
@@ -157,6 +161,11 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     | `params` | `None` | a `SoccerParams` to change the game's numbers |
     | `engine` | `"compiled"` | `"compiled"` (one Numba kernel) or `"python"` (the reference, any opponent) |
     | `goal_ends_episode` | `True` | `False`: the thesis's bootstrap from the decision after the goal |
+    | `macro_actions` | `None` | with `actions=4`: four other 7-bit component masks as the macro actions |
+
+    `"human"` shows a pygame window, every tick.  `"rgb_array_list"`: `render()` returns every
+    tick's picture since its last call; `fuzzyrl.envs.soccer.video.RecordEveryTick` (a
+    `RecordVideo` that keeps a list's frames) makes a video of every tick.
 
     ## References
     M. Buckland, *Programming Game AI by Example*, Wordware, 2005, ch. 4.
@@ -168,16 +177,26 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
       rewards and the book's behaviours (`SoccerParams` switches) came later in v0.
     """
 
-    metadata = {"render_modes": ["rgb_array", "ansi", "human"], "render_fps": TICKS_PER_SECOND}
+    metadata = {"render_modes": ["rgb_array", "rgb_array_list", "ansi", "human"], "render_fps": TICKS_PER_SECOND}
 
     def __init__(
         self, render_mode: str | None = None, actions: int = 128, learners: str | int | list[int] = "team",
         team: int = RED, opponent: Handler = None, max_episode_ticks: int = 36_000, continue_match: bool = True,
         params: SoccerParams | None = None, engine: str = "compiled", goal_ends_episode: bool = True,
+        macro_actions: tuple[int, int, int, int] | None = None,
     ) -> None:  # fmt: skip
         where = "SimpleSoccerEnv"
         if actions not in (128, 4):
             raise ConfigError(f"{where}: actions={actions!r} is not allowed; choose one of 128, 4")
+        if macro_actions is not None:
+            macros = list(macro_actions) if isinstance(macro_actions, (list, tuple)) else []
+            if (actions != 4 or len(macros) != 4
+                    or any(isinstance(m, bool) or not isinstance(m, (int, np.integer)) or not 0 <= m < 128
+                           for m in macros)):  # fmt: skip
+                raise ConfigError(f"{where}: macro_actions={macro_actions!r} must be four 7-bit component masks "
+                                  "(integers 0–127), with actions=4")  # fmt: skip
+            macro_actions = (int(macros[0]), int(macros[1]), int(macros[2]), int(macros[3]))
+        self.macro_actions = macro_actions
         if team not in (0, 1):
             raise ConfigError(f"{where}: team={team!r} is not allowed; choose one of 0 (red), 1 (blue)")
         if render_mode is not None:
@@ -198,6 +217,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         self.observation_space = spaces.Discrete(dp.N_STATES)
         self.action_space = spaces.Discrete(actions)  # type: ignore[assignment]
         self.game: Match | None = None
+        self._tick_frames: list[np.ndarray] = []  # rgb_array_list: every tick's picture since the last render()
         self._state = 0
         self._episode_start = 0
         self._carry = 0.0
@@ -227,8 +247,15 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         return reward
 
     def _on_tick(self) -> Callable[[], Any] | None:
-        """In human mode the window shows every tick (the match is played one tick at a time)."""
+        """In human mode the window shows every tick, in ``rgb_array_list`` mode every tick's
+        picture is kept (the match is played one tick at a time)."""
+        if self.render_mode == "rgb_array_list":
+            return self._keep_frame
         return self.render if self.render_mode == "human" else None
+
+    def _keep_frame(self) -> None:
+        assert self.game is not None
+        self._tick_frames.append(render_rgb(self.game))  # type: ignore[arg-type]
 
     def _stalled(self) -> bool:
         g = self.game
@@ -253,6 +280,9 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
             self.game = self._new_game()
             self._carry = 0.0
         assert self.game is not None
+        if self.render_mode == "rgb_array_list":
+            self._tick_frames = []
+            self._keep_frame()
         self._episode_start = self.game.tick_count
         self._carry += self._play_to_decision()
         info = self._info()
@@ -267,7 +297,12 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         if not 0 <= a < self.n_actions:
             raise ValueError(f"action {action!r} is outside Discrete({self.n_actions})")
         if g.first_decision() is not None:
-            mask = a if self.n_actions == 128 else dp.four_action_mask(a, self._state)
+            if self.n_actions == 128:
+                mask = dp.act_components(a, self.params.act_semantics)
+            elif self.macro_actions is not None:
+                mask = self.macro_actions[a]
+            else:
+                mask = dp.four_action_mask(a, self._state)
             g.decide(mask)
         left = self.max_episode_ticks - (g.tick_count - self._episode_start)
         reward, terminated, truncated = advance_to_decision(g, self.team, left, self.goal_ends_episode, self._on_tick())
@@ -281,6 +316,9 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     def render(self) -> Any:
         if self.game is None:
             return None
+        if self.render_mode == "rgb_array_list":  # every tick since the last call (Gymnasium's *_list modes)
+            frames, self._tick_frames = self._tick_frames, []
+            return frames
         if self.render_mode in ("rgb_array", "human"):
             return self.present(render_rgb(self.game))  # type: ignore[arg-type]
         if self.render_mode == "ansi":
