@@ -1,5 +1,6 @@
-"""Opt-in tests: ``slow`` (long runs) and ``cluster`` (a real two-node Ray cluster) run only
-when asked for, ``pytest -m slow`` / ``pytest -m cluster``."""
+"""Opt-in tests: ``slow`` (long runs), ``cluster`` (a real two-node Ray cluster) and ``sb3``
+(Stable-Baselines3's own callbacks) run only when asked for, ``pytest -m slow`` /
+``pytest -m cluster`` / ``pytest -m sb3``."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import pytest
 OPT_IN = {
     "slow": "long run: opt in with -m slow",
     "cluster": "starts a two-node Ray cluster: opt in with -m cluster",
+    "sb3": "needs stable-baselines3 (and torch): opt in with -m sb3",
 }
 
 

@@ -22,16 +22,32 @@ rest is shared.
 
 from __future__ import annotations
 
+import functools
+import inspect
 from typing import Any, ClassVar, Self
 
 from fuzzyrl import validation as v
-from fuzzyrl.agents.callbacks import BaseCallback, make_callback
+from fuzzyrl.agents.callbacks import BaseCallback, make_callback, step_locals
 from fuzzyrl.agents.exploration import RandomStream
 from fuzzyrl.agents.progress import run_in_chunks
 from fuzzyrl.agents.seeding import AgentSeeds, make_seeds
+from fuzzyrl.agents.training_log import Logger, check_logging
 from fuzzyrl.errors import ConfigError
 
 UNLIMITED = 2**62
+
+
+def vector_env_refusal(env: Any, where: str) -> None:
+    """Refuse a Stable-Baselines3 ``VecEnv`` or a Gymnasium ``VectorEnv``: a learner acts in one env."""
+    import gymnasium as gym
+
+    sb3_like = all(callable(getattr(env, m, None)) for m in ("step_async", "step_wait"))
+    is_vec = isinstance(env, gym.vector.VectorEnv) or (hasattr(env, "num_envs") and sb3_like)
+    if is_vec:
+        raise ConfigError(
+            f"{where}: env {type(env).__name__} is a vector env ({getattr(env, 'num_envs', '?')} copies); fuzzyrl "
+            "learners act in one env: pass a single gymnasium.Env, e.g. gymnasium.make(ID)"
+        )
 
 
 def bar_kind(progress_bar: bool, total_timesteps: int | None) -> str | None:
@@ -59,11 +75,48 @@ class InteractiveAgent:
     _ep_len: int
     _env_seeded: bool
     _stop_requested: bool = False  # the callback asked to stop during the last chunk
+    _reset_obs: Any = None  # the observation of the last reset (SB3's ``new_obs`` after an episode's end)
+    #: ``tensorboard_log=`` and ``verbose=`` of the constructor (:mod:`fuzzyrl.agents.training_log`)
+    tensorboard_log: Any = None
+    verbose: int = 0
+    _logger: Logger | None = None
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """Give every learner's constructor the keyword arguments ``tensorboard_log=None`` and
+        ``verbose=0`` (SB3's), checked and applied after the learner's own ``__init__``."""
+        super().__init_subclass__(**kwargs)
+        init = cls.__dict__.get("__init__")
+        if init is None or getattr(init, "_logging_kwargs", False):
+            return
+
+        @functools.wraps(init)
+        def wrapped(self: Any, *args: Any, tensorboard_log: Any = None, verbose: int = 0, **kw: Any) -> None:
+            init(self, *args, **kw)
+            self.tensorboard_log, self.verbose = check_logging(tensorboard_log, verbose, type(self).__name__)
+            self._logger = None
+
+        sig = inspect.signature(init)
+        params = [p for p in sig.parameters.values() if p.kind is not inspect.Parameter.VAR_KEYWORD]
+        extra = [inspect.Parameter("tensorboard_log", inspect.Parameter.KEYWORD_ONLY, default=None),
+                 inspect.Parameter("verbose", inspect.Parameter.KEYWORD_ONLY, default=0)]  # fmt: skip
+        rest = [p for p in sig.parameters.values() if p.kind is inspect.Parameter.VAR_KEYWORD]
+        names = {p.name for p in params}
+        wrapped.__signature__ = sig.replace(parameters=params + [p for p in extra if p.name not in names] + rest)  # type: ignore[attr-defined]
+        wrapped._logging_kwargs = True  # type: ignore[attr-defined]
+        cls.__init__ = wrapped  # type: ignore[method-assign]
+
+    @property
+    def logger(self) -> Logger:
+        """SB3's ``model.logger``: ``record(key, value)`` / ``dump(step)`` (see :mod:`fuzzyrl.agents.training_log`)."""
+        if self._logger is None:
+            self._logger = Logger(self.tensorboard_log, self.verbose, type(self).__name__)
+        return self._logger
 
     def _init_interaction(self, env: Any, seed: int | None, where: str) -> None:
         """The state every learner starts from: the env (checked against :attr:`accepts`),
         the seeds and the agent's generator, the counters and the loop position."""
         if env is not None:
+            vector_env_refusal(env, where)
             self.check_spaces(env.observation_space, env.action_space, where)
         self.env = env
         self.seeds = make_seeds(seed, where)
@@ -99,6 +152,7 @@ class InteractiveAgent:
         ``learn()`` starts with a reset of ``env`` seeded from the learner's seed."""
         if env is not None:
             where = f"{type(self).__name__}.set_env"
+            vector_env_refusal(env, where)
             self.check_spaces(env.observation_space, env.action_space, where)
             reason = self._env_mismatch(env)
             if reason is not None:
@@ -143,16 +197,31 @@ class InteractiveAgent:
     def _run_chunks(self, n: int, max_eps: int, cb: BaseCallback | None, bar: str | None) -> None:
         if self._needs_reset():
             self._reset_env()
+        log = self.logger if self.tensorboard_log is not None or self.verbose else None
+        if log is not None:
+            log.start(self)
         if cb is not None:
             cb.init_callback(self)
-            cb.on_training_start()
+            total = self.num_timesteps + n if n < UNLIMITED else UNLIMITED
+            cb.on_training_start({"self": self, "total_timesteps": total, "callback": cb}, {})
 
         def chunk(n_steps: int, max_episodes: int) -> bool:
             self._stop_requested = False
+            if cb is not None:
+                cb.on_rollout_start()
             self._learn_chunk(n_steps, max_episodes, cb)
+            if cb is not None and not self._stop_requested:
+                cb.on_rollout_end()
+            if log is not None:
+                log.learner_chunk(self)
             return not self._stop_requested
 
-        run_in_chunks(self, n, max_eps, bar, chunk)
+        try:
+            run_in_chunks(self, n, max_eps, bar, chunk)
+        finally:
+            self._reset_obs = None  # only for this call's callbacks: not part of the learner's state
+            if log is not None:
+                log.close()
         if cb is not None:
             cb.on_training_end()
 
@@ -184,7 +253,7 @@ class InteractiveAgent:
 
     def _callback_step(self, cb: BaseCallback, obs: Any, action: Any, reward: float, info: Any) -> bool:
         cb.num_timesteps = self.num_timesteps
-        go_on = bool(cb.on_step({"obs": obs, "action": action, "reward": reward, "info": info, "agent": self}))
+        go_on = bool(cb.on_step(step_locals(self, obs, action, reward, info, self._reset_obs)))
         self._stop_requested = not go_on
         return go_on
 
@@ -193,6 +262,7 @@ class InteractiveAgent:
         obs, _ = self.env.reset(seed=None if self._env_seeded else self.seeds.env_seed)
         self._env_seeded = True
         self._ep_return, self._ep_len = 0.0, 0
+        self._reset_obs = obs
         self._enter(obs)
 
     # ------------------------------------------------------------------ to supply

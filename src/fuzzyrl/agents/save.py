@@ -59,8 +59,10 @@ class Persistent:
     saved_state_keys: ClassVar[frozenset[str]] = frozenset()
 
     def save(self, path: str | Path) -> Path:
-        """Write the learner to a zip of JSON + ``.npy`` arrays (no pickle); returns the path."""
-        return save_learner(self, path)
+        """Write the learner to a zip of JSON + ``.npy`` arrays (no pickle); returns the path.
+        A path without a suffix gets ``.zip``, as Stable-Baselines3's ``save`` does."""
+        p = Path(path)
+        return save_learner(self, p.with_suffix(".zip") if p.suffix == "" else p)
 
     @classmethod
     def load(cls, path: str | Path, env: Any = None, limits: LoadLimits | None = None, **build: Any) -> Any:
@@ -129,6 +131,8 @@ def save_learner(agent: Any, path: str | Path) -> Path:
 def load_learner(cls: type, path: str | Path, env: Any = None, limits: LoadLimits | None = None, **build: Any) -> Any:
     """Rebuild a learner of class ``cls`` (or a registered subclass, as the file names)."""
     p = Path(path)
+    if p.suffix == "" and not p.exists() and p.with_suffix(".zip").is_file():  # SB3's load("name") habit
+        p = p.with_suffix(".zip")
     chk = Loaded(p, limits)
     meta, arrays = read_archive(p, KIND, VERSION, _META, limits)
     version = int(meta.pop("format_version"))

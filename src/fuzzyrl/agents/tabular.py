@@ -311,6 +311,7 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
                 self._end_episode(cb)
                 obs, _ = env.reset()
                 s = index(obs)
+                self._reset_obs = obs
                 self._pending = -1
             else:
                 s = s2
