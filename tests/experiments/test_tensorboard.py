@@ -10,17 +10,12 @@ from pathlib import Path
 
 import pytest
 
-from fuzzyrl.experiments.tensorboard import EventWriter, crc32c
+from fuzzyrl.experiments.tensorboard import FLOAT32_MAX, EventWriter
 
 from .conftest import config_text, run_cli
 from .test_kill import _kill_when, _start
 
 event_accumulator = pytest.importorskip("tensorboard.backend.event_processing.event_accumulator")
-
-
-def test_crc32c_check_value() -> None:
-    assert crc32c(b"123456789") == 0xE3069283  # the CRC-32C catalogue's check value
-    assert crc32c(b"") == 0
 
 
 def _read(folder: Path) -> dict[str, list[tuple[int, float]]]:
@@ -41,6 +36,22 @@ def test_a_new_session_drops_the_old_one_past_its_start(tmp_path: Path) -> None:
         for step in range(4, 7):
             w.scalars(step, {"a": 10 * step})
     assert _read(tmp_path) == {"a": [(1, 1.0), (2, 2.0), (3, 3.0), (4, 40.0), (5, 50.0), (6, 60.0)]}
+
+
+def test_values_beyond_float32_are_clipped_and_counted(tmp_path: Path) -> None:
+    """Before: ``struct.error`` (float too large to pack) crashed the run at the first such value."""
+    with EventWriter(tmp_path) as w:
+        w.scalars(1, {"big": 1e39, "small": -1e300, "ok": 3.0, "inf": float("inf")})
+        w.scalars(2, {"big": 2.0})
+        assert w.clipped == 2
+    assert _read(tmp_path) == {"big": [(1, FLOAT32_MAX), (2, 2.0)], "small": [(1, -FLOAT32_MAX)], "ok": [(1, 3.0)]}
+
+
+def test_two_writers_in_one_second_write_two_files(tmp_path: Path) -> None:
+    for _ in range(2):
+        with EventWriter(tmp_path) as w:
+            w.scalars(1, {"a": 1.0})
+    assert len(list(tmp_path.glob("events.out.tfevents.*"))) == 2
 
 
 def _csv(run: Path) -> dict[str, list[tuple[int, float]]]:

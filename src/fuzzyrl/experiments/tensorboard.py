@@ -1,120 +1,88 @@
-"""Metrics as TensorBoard event files, written without TensorFlow or any other dependency.
+"""Metrics as TensorBoard event files, written with tensorboardX (the ``tensorboard`` extra).
 
 With ``[metrics] tensorboard = true`` a run streams every metric row (``timesteps`` as the
 step; ``episodes`` and each recorded metric as a scalar under ``fuzzyrl/``) to
 ``RUN/tensorboard/events.out.tfevents.*`` as it learns, like Stable-Baselines3's
-``tensorboard_log``; ``tensorboard --logdir runs/NAME`` shows the seeds side by side (the
-``tensorboard`` extra installs the viewer).  A resumed run opens a new file that starts with
-a ``SessionLog.START`` at the checkpoint's step, which tells TensorBoard to drop what the
-killed session wrote past it.  The event files hold wall times, so they are not among the
-files a resume reproduces byte for byte.
+``tensorboard_log``; ``tensorboard --logdir runs/NAME`` shows the seeds side by side.  A
+resumed run opens a new file that starts with a ``SessionLog.START`` at the checkpoint's step
+(as tensorboardX's ``purge_step`` writes it), which tells TensorBoard to drop what the killed session wrote
+past it.  The event files hold wall times, so they are not among the files a resume
+reproduces byte for byte.
 
-The format: a file of TFRecords (``uint64 length``, masked CRC-32C of the length, the bytes,
-their masked CRC-32C), each an ``Event`` protocol buffer — ``wall_time`` (1, double),
-``step`` (2, int64), ``file_version`` (3, string, the first record), ``summary`` (5: ``value``
-(1) entries of ``tag`` (1, string) and ``simple_value`` (2, float)), ``session_log`` (7:
-``status`` (1), START = 1).
+Values: event files hold scalars as float32.  A finite value beyond float32's range
+(``|v| > 3.4028235e38``) is written as ``±3.4028235e38`` (float32's largest, so the curve keeps
+its sign) and counted in :attr:`EventWriter.clipped`; NaN, ±inf and anything that is not a
+number (``None``, booleans) are skipped.
 """
 
 from __future__ import annotations
 
 import math
-import socket
-import struct
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
-__all__ = ["FOLDER", "EventWriter", "crc32c"]
+import numpy as np
+
+from fuzzyrl.errors import ConfigError
+
+__all__ = ["FLOAT32_MAX", "FOLDER", "EventWriter"]
 
 FOLDER = "tensorboard"
-
-
-def _crc_table() -> list[int]:
-    table = []
-    for i in range(256):
-        c = i
-        for _ in range(8):
-            c = (c >> 1) ^ 0x82F63B78 if c & 1 else c >> 1
-        table.append(c)
-    return table
-
-
-_TABLE = _crc_table()
-
-
-def crc32c(data: bytes) -> int:
-    """CRC-32C (Castagnoli), the checksum of TFRecords."""
-    c = 0xFFFFFFFF
-    for b in data:
-        c = _TABLE[(c ^ b) & 0xFF] ^ (c >> 8)
-    return c ^ 0xFFFFFFFF
-
-
-def _masked(data: bytes) -> bytes:
-    c = crc32c(data)
-    return struct.pack("<I", (((c >> 15) | (c << 17)) + 0xA282EAD8) & 0xFFFFFFFF)
-
-
-def _varint(n: int) -> bytes:
-    n &= (1 << 64) - 1  # int64 as protobuf writes it (two's complement)
-    out = bytearray()
-    while True:
-        byte, n = n & 0x7F, n >> 7
-        out.append(byte | (0x80 if n else 0))
-        if not n:
-            return bytes(out)
-
-
-def _field(number: int, wire: int, payload: bytes) -> bytes:
-    key = _varint((number << 3) | wire)
-    return key + (_varint(len(payload)) + payload if wire == 2 else payload)
-
-
-def _event(step: int, wall_time: float, **parts: bytes) -> bytes:
-    msg = _field(1, 1, struct.pack("<d", wall_time)) + _field(2, 0, _varint(step))
-    for number, key in ((3, "file_version"), (5, "summary"), (7, "session_log")):
-        if key in parts:
-            msg += _field(number, 2, parts[key])
-    return msg
-
-
-def _scalar(tag: str, value: float) -> bytes:
-    return _field(1, 2, _field(1, 2, tag.encode()) + _field(2, 5, struct.pack("<f", value)))
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class EventWriter:
-    """Append scalars to a new event file in ``folder`` (see the module docstring)."""
+    """Append scalars to a new event file in ``folder`` (see the module docstring);
+    ``start_step``: the first step of a resumed session (earlier files' later steps are dropped)."""
 
     def __init__(self, folder: str | Path, start_step: int | None = None) -> None:
+        try:
+            from tensorboardX.event_file_writer import EventsWriter
+            from tensorboardX.proto.event_pb2 import Event, SessionLog
+            from tensorboardX.summary import scalar
+        except ImportError:
+            raise ConfigError(
+                f"TensorBoard logging to {folder} needs tensorboardX: pip install 'fuzzyrl[tensorboard]'"
+            ) from None
+        self._event, self._scalar = Event, scalar
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
-        now = time.time()
-        name = f"events.out.tfevents.{int(now):010d}.{socket.gethostname()}.{time.time_ns() % 10**9}"
-        self.path = self.folder / name
-        self._file: BinaryIO = open(self.path, "wb")  # noqa: SIM115  (closed by close())
-        self._write(_event(0, now, file_version=b"brain.Event:2"))
-        if start_step is not None:  # a resumed run: TensorBoard drops the old file's later steps
-            self._write(_event(start_step, now, session_log=_field(1, 0, _varint(1))))
-        self._file.flush()
+        self.clipped = 0
+        # tensorboardX's synchronous writer (its SummaryWriter queues events in a thread, and
+        # flush() does not wait for the queue: a run killed after a checkpoint lost its last
+        # rows); a suffix of its own, so two sessions started in one second get two files
+        self._w = EventsWriter(str(self.folder / "events"), f".{time.time_ns() % 10**9}")
+        if start_step is not None:  # a resumed run: TensorBoard drops the old files' later steps
+            self._w.write_event(Event(wall_time=time.time(), step=int(start_step),
+                                      session_log=SessionLog(status=SessionLog.START)))  # fmt: skip
+        self._w.flush()
 
-    def _write(self, record: bytes) -> None:
-        head = struct.pack("<Q", len(record))
-        self._file.write(head + _masked(head) + record + _masked(record))
+    def _value(self, v: Any) -> float | None:
+        if not isinstance(v, int | float | np.integer | np.floating) or isinstance(v, bool | np.bool_):
+            return None
+        x = float(v)
+        if not math.isfinite(x):
+            return None
+        if abs(x) > FLOAT32_MAX:
+            self.clipped += 1
+            return math.copysign(FLOAT32_MAX, x)
+        return x
 
     def scalars(self, step: int, values: Mapping[str, Any]) -> None:
-        """One event at ``step`` holding every finite number of ``values`` (others skipped)."""
-        summary = b"".join(
-            _scalar(tag, float(v)) for tag, v in values.items()
-            if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-        )  # fmt: skip
-        if summary:
-            self._write(_event(int(step), time.time(), summary=summary))
-            self._file.flush()
+        """One event at ``step`` holding every number of ``values`` (see the module docstring
+        for the rule), written and flushed at once."""
+        summaries = [self._scalar(tag, x) for tag, v in values.items() if (x := self._value(v)) is not None]
+        if summaries:
+            event = self._event(wall_time=time.time(), step=int(step))
+            for summary in summaries:
+                event.summary.value.extend(summary.value)
+            self._w.write_event(event)
+            self._w.flush()
 
     def close(self) -> None:
-        self._file.close()
+        self._w.close()
 
     def __enter__(self) -> EventWriter:
         return self
