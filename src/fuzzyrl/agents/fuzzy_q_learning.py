@@ -76,11 +76,11 @@ def _as_system(system: Any, where: str) -> FuzzySystem:
     function block (``*.fcl``; an experiment config names its rule base this way)."""
     if isinstance(system, FuzzySystem):
         return system
-    if isinstance(system, os.PathLike) or (isinstance(system, str) and system.endswith(".fcl")):
-        from fuzzyrl.fuzzy.fcl import read_fcl
+    if isinstance(system, os.PathLike) or (isinstance(system, str) and system.endswith((".fcl", ".fll"))):
+        from fuzzyrl.fuzzy.fll import read_system_file
 
         try:
-            read = read_fcl(Path(system))
+            read = read_system_file(Path(system))
         except (FuzzyRLError, OSError) as exc:
             raise ConfigError(f"{where}: system={str(system)!r}: {exc}") from None
         if not isinstance(read, FuzzySystem):

@@ -38,10 +38,10 @@ def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
     """Wrap ``env`` with ``fuzzyrl.rewards.FuzzyRewardWrapper`` over the FCL system; the
     FCL file's inputs must be exactly the keys of ``reward.inputs``."""
     from fuzzyrl.experiments.expressions import compile_expression
-    from fuzzyrl.fuzzy.fcl import read_fcl
+    from fuzzyrl.fuzzy.fll import read_system_file
     from fuzzyrl.rewards import FuzzyRewardWrapper
 
-    system = read_fcl(Path(reward["fcl"]))
+    system = read_system_file(Path(reward["fcl"]))  # an .fll file is read as FLL
     if isinstance(system, dict):
         if len(system) != 1:
             raise ConfigError(

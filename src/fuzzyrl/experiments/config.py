@@ -352,7 +352,7 @@ def _agent(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
     chk.keys(t, agent_keys(name), "agent.")
     out = dict(t)
     system = out.get("system")
-    if isinstance(system, str) and system.endswith(".fcl"):  # a rule base file, relative to the config
+    if isinstance(system, str) and system.endswith((".fcl", ".fll")):  # a rule base file, relative to the config
         path = Path(system) if Path(system).is_absolute() else base / system
         if not path.is_file():
             raise chk.fail(f"'agent.system' = {system!r}: no such FCL file ({path})")

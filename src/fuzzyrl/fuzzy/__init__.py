@@ -4,7 +4,8 @@ Definitions are immutable (:class:`Term`, :class:`LinguisticVariable`, :class:`R
 :class:`MamdaniSystem`, :class:`SugenoSystem`, :class:`CenterAverageSystem`); evaluation
 is the pure function :func:`infer` (:func:`compile_system` gives the compiled object:
 batches by a kernel specialised on the rule table, firing strengths); :func:`read_fcl` /
-:func:`write_fcl` read and write IEC 61131-7 Fuzzy Control Language; :func:`load_builtin`
+:func:`write_fcl` read and write IEC 61131-7 Fuzzy Control Language, :func:`read_fll` /
+:func:`write_fll` fuzzylite's language (FLL); :func:`load_builtin`
 loads the rule bases shipped with the package (Zhai et al. 2009 and Cherroun & Boumehraz 2012).  See ``docs/FUZZY.md``.
 """
 
@@ -14,6 +15,7 @@ from fuzzyrl.fuzzy import kernels, membership
 from fuzzyrl.fuzzy._lexer import FuzzySyntaxError
 from fuzzyrl.fuzzy.compiled import CompiledSystem, compile_system
 from fuzzyrl.fuzzy.fcl import FCLSyntaxError, read_fcl, write_fcl
+from fuzzyrl.fuzzy.fll import FLLSyntaxError, read_fll, write_fll
 from fuzzyrl.fuzzy.inference import infer, membership_degrees
 from fuzzyrl.fuzzy.library import list_builtin, load_builtin
 from fuzzyrl.fuzzy.rules import And, Is, Not, Or, Rule, RuleSyntaxError, parse_rule
@@ -30,6 +32,7 @@ __all__ = [
     "CenterAverageSystem",
     "CompiledSystem",
     "FCLSyntaxError",
+    "FLLSyntaxError",
     "FuzzySyntaxError",
     "FuzzySystem",
     "Is",
@@ -50,5 +53,7 @@ __all__ = [
     "membership_degrees",
     "parse_rule",
     "read_fcl",
+    "read_fll",
     "write_fcl",
+    "write_fll",
 ]

@@ -21,7 +21,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p: argparse.ArgumentParser = subparsers.add_parser("fuzzy", help="fuzzy systems and FCL files")
     sub = p.add_subparsers(dest="fuzzy_command", required=True)
     show = sub.add_parser("show", help="print an FCL file's rules and draw its pictures")
-    show.add_argument("file", help="an .fcl file, or the name of a builtin rule base")
+    show.add_argument("file", help="an .fcl or .fll (fuzzylite) file, or the name of a builtin rule base")
     show.add_argument("--out", default=".", help="directory for the PNG pictures (default .)")
     p.set_defaults(func=run)
     return p
@@ -45,12 +45,12 @@ def _show(file: str, out: Path) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from fuzzyrl.fuzzy.fcl import read_fcl
+    from fuzzyrl.fuzzy.fll import read_system_file
     from fuzzyrl.fuzzy.library import builtin_path, list_builtin
     from fuzzyrl.fuzzy.plots import plot_surface, plot_variable
 
     source = builtin_path(file) if file in list_builtin() and not Path(file).exists() else file
-    loaded = read_fcl(Path(source))
+    loaded = read_system_file(Path(source))
     systems = loaded if isinstance(loaded, dict) else {loaded.name: loaded}
     out.mkdir(parents=True, exist_ok=True)
     for system in systems.values():

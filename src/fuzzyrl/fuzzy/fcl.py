@@ -21,7 +21,9 @@ outputs of a block must use the same family of method.  ``ACCU`` ``MAX``, ``SUM`
 ``MAX``, ``ASUM``, ``BSUM``.  Several RULEBLOCKs are merged when their operators agree.
 
 ``DEFAULT := NC`` ("no change") would make inference stateful; it is read as the range
-midpoint.  A missing ``RANGE`` is taken from the terms' extent.  The fuzzyrl extension
+midpoint.  ``ACCU`` may also stand inside a ``DEFUZZIFY`` block, where jFuzzyLogic writes it
+(all outputs' and the rule blocks' must agree).  A missing ``RANGE`` is taken from the terms'
+extent.  The fuzzyrl extension
 ``RESOLUTION := n;`` in a DEFUZZIFY block sets a Mamdani system's universe size; it is
 written only when it differs from the default 201, so ordinary files stay standard.
 
@@ -93,6 +95,7 @@ class _VarBlock:
     method: str | None = None
     default: float | None = None
     resolution: int | None = None
+    accu: str | None = None  # ACCU inside DEFUZZIFY, as jFuzzyLogic writes it
 
 
 @dataclass
@@ -206,7 +209,7 @@ class _Parser:
         end = "END_FUZZIFY" if is_in else "END_DEFUZZIFY"
         allowed = "TERM, RANGE or " + end
         if not is_in:
-            allowed = "TERM, METHOD, DEFAULT, RANGE or " + end
+            allowed = "TERM, METHOD, DEFAULT, ACCU, RANGE or " + end
         while not ts.is_word(end):
             if ts.is_word("TERM"):
                 ts.next()
@@ -232,6 +235,14 @@ class _Parser:
                     blk.default = None
                 else:
                     blk.default = ts.number("a number or NC")
+                ts.op(";")
+            elif not is_in and ts.is_word("ACCU"):  # jFuzzyLogic's place for it
+                ts.next()
+                ts.op(":")
+                v = ts.ident("an ACCU method")
+                if v.text.upper() not in _ACCU:
+                    raise self.err(f"unknown ACCU method {v.text!r}", v, ", ".join(_ACCU))
+                blk.accu = _ACCU[v.text.upper()]
                 ts.op(";")
             elif not is_in and ts.is_word("RESOLUTION"):
                 ts.next()
@@ -343,6 +354,11 @@ class _Parser:
                     raise self.err(f"RULEBLOCKs disagree on {k} ({ops[k]} vs {v})", b.tok,
                                    f"{k} : {ops[k].upper()}")
             rules.extend(b.rules)
+        for d in defuzz.values():  # ACCU in a DEFUZZIFY block (jFuzzyLogic) counts as the rule blocks' ACCU
+            if d.accu is not None and ops.setdefault("ACCU", d.accu) != d.accu:
+                agreed = ops["ACCU"].upper()
+                raise self.err(f"DEFUZZIFY {d.name}: ACCU {d.accu.upper()} disagrees with ACCU {agreed} elsewhere; "
+                               "fuzzyrl applies one ACCU to every output", d.tok, f"ACCU : {agreed}")
         if "AND" in ops and "OR" not in ops:  # IEC 61131-7: AND and OR go pair-wise (De Morgan)
             ops["OR"] = _DE_MORGAN[ops["AND"]]
         elif "OR" in ops and "AND" not in ops:
