@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import Any, TypeVar
 
 from fuzzyrl.errors import ConfigError
@@ -35,11 +36,19 @@ def make_agent(name: str, env: Any = None, **kwargs: Any) -> Any:
     return agent_class(name)(env, **kwargs)
 
 
+_ROLE = re.compile(r":[a-z]+:`~?(?:[\w.]*\.)?([^`]+)`")
+
+
+def plain(text: str) -> str:
+    """reST markup a terminal shows raw, made plain: ``:class:`~a.B``` → ``B``, double backquotes dropped."""
+    return _ROLE.sub(r"\1", text).replace("``", "")
+
+
 def describe_agents() -> list[tuple[str, str, str]]:
     """``(name, class name, first docstring paragraph)`` of every registered agent."""
     rows = []
     for name in sorted(AGENTS):
         cls = AGENTS[name]
         paragraph = (cls.__doc__ or "").strip().split("\n\n")[0]
-        rows.append((name, cls.__name__, " ".join(paragraph.split())))
+        rows.append((name, cls.__name__, plain(" ".join(paragraph.split()))))
     return rows

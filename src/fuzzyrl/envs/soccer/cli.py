@@ -25,7 +25,9 @@ __all__ = ["add_parser", "replay", "watch"]
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register the ``soccer`` command (``replay``, ``watch``) on argparse subparsers."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        "soccer", help="record and watch Simple Soccer matches", description=__doc__.split("\n\n")[0]
+        "soccer", help="record and watch Simple Soccer matches",
+        description="Record a Simple Soccer match and look at it: 'fuzzyrl soccer replay' writes it to a file, "
+        "'fuzzyrl soccer watch' shows it in a window.",
     )
     sub = p.add_subparsers(dest="soccer_command", metavar="SUBCOMMAND", required=True)
     rp = sub.add_parser("replay", help="write a match as an HTML replay, a GIF or an MP4",
