@@ -264,11 +264,25 @@ def aggregate(p: Planned, payloads: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 def draw_curve(p: Planned) -> Path | None:
-    """``curve.png``: the configured metric across seeds, mean and bootstrap band."""
-    from fuzzyrl.experiments.plots import plot_metric_runs
+    """``curve.png``: the configured metric across seeds, mean and bootstrap band; the return
+    metric at every episode (from ``episodes.json``), beside the unshaped ``eval_return`` when
+    a fuzzy reward shapes the training returns."""
+    from fuzzyrl.experiments.plots import PER_EPISODE_METRIC, metric_grid, plot_episode_returns, plot_metric_runs
 
     metrics = [read_metrics(Path(t.folder) / METRICS_CSV) for t in p.tasks]
     y = p.cfg.plot["y"]
+    if y == PER_EPISODE_METRIC:
+        extra = {}
+        ev = metric_grid(metrics, p.cfg.plot["x"], "eval_return") if p.cfg.reward.get("kind") == "fuzzy" else None
+        if ev is not None:
+            extra[f"{p.label}: eval return (the env's own reward)"] = ev
+        drawn = plot_episode_returns(
+            {f"{p.label}: training" if extra else p.label: [Path(t.folder) for t in p.tasks]},
+            p.folder / "curve.png", window=p.cfg.metrics["window"], x=p.cfg.plot["x"], reward=p.cfg.reward,
+            extra=extra, title=p.label, smooth=p.cfg.plot["smooth"],
+        )  # fmt: skip
+        if drawn is not None:
+            return drawn
     metrics = [m for m in metrics if y in m and any(v is not None for v in m[y])]
     if not metrics:
         return None
@@ -403,7 +417,7 @@ def write_sweep_index(
 ) -> Path:
     """``OUT/NAME/sweep.json``: the grid and each point's folder and final metrics, plus a
     comparison figure of every point's mean curve."""
-    from fuzzyrl.experiments.plots import plot_metric_runs
+    from fuzzyrl.experiments.plots import PER_EPISODE_METRIC, plot_episode_returns, plot_metric_runs
 
     points = [
         {"variant": p.cfg.variant, "folder": p.folder.name, "final": s["final"]}
@@ -414,15 +428,21 @@ def write_sweep_index(
         p.cfg.variant_slug or "base": [read_metrics(Path(t.folder) / METRICS_CSV) for t in p.tasks]
         for p in plans
     }
+    by_episode = cfg.plot["y"] == PER_EPISODE_METRIC and plot_episode_returns(
+        {p.cfg.variant_slug or "base": [Path(t.folder) for t in p.tasks] for p in plans},
+        root / "sweep.png", window=cfg.metrics["window"], x=cfg.plot["x"], reward=cfg.reward,
+        title=f"{cfg.name}: sweep", smooth=cfg.plot["smooth"],
+    )  # fmt: skip
     try:
-        plot_metric_runs(
-            curves,
-            root / "sweep.png",
-            x=cfg.plot["x"],
-            y=cfg.plot["y"],
-            smooth=cfg.plot["smooth"],
-            title=f"{cfg.name}: sweep",
-        )
+        if not by_episode:
+            plot_metric_runs(
+                curves,
+                root / "sweep.png",
+                x=cfg.plot["x"],
+                y=cfg.plot["y"],
+                smooth=cfg.plot["smooth"],
+                title=f"{cfg.name}: sweep",
+            )
     except (KeyError, ValueError):
         pass
     return store.write_json(

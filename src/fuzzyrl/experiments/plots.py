@@ -6,8 +6,11 @@ band (resampling runs with replacement, ``n_boot`` times, from a seeded generato
 by a moving average or an exponential moving average, with the x-axis in steps or episodes.
 :func:`plot_xy_curves` takes runs whose x values differ (episodes reached at each checkpoint
 differ between seeds) and aligns them on a common grid first (:func:`align_runs`);
-:func:`plot_metric_runs` draws metric rows as the experiment runner writes them.  Every
-reproduction and ``fuzzyrl results`` draws through these functions.
+:func:`plot_metric_runs` draws metric rows as the experiment runner writes them, and
+:func:`plot_episode_returns` the learning curve at every episode from each seed's
+``episodes.json`` (``curve.png``, ``sweep.png`` and ``fuzzyrl results --plot`` for the return
+metric), saying in the axis label how it is smoothed and whether the returns are shaped by a
+fuzzy reward.  Every reproduction and ``fuzzyrl results`` draws through these functions.
 """
 
 from __future__ import annotations
@@ -237,3 +240,98 @@ def figure_axes(**kwargs: Any) -> tuple[Any, Any]:
     import matplotlib.pyplot as plt
 
     return plt.subplots(**kwargs)
+
+
+# ----------------------------------------------------------------------------- per episode
+
+#: the metric whose curves are drawn per episode from ``episodes.json`` (the others per row)
+PER_EPISODE_METRIC = "mean_return_last_k"
+
+
+def return_label(reward: Mapping[str, Any] | None) -> str:
+    """What a training return is made of, for an axis label: the env's reward, or shaped."""
+    r = dict(reward or {})
+    if r.get("kind") == "mixed":
+        return "training return (shaped in some runs, not in others)"
+    if r.get("kind") != "fuzzy":
+        return "training return (the env's reward)"
+    if r.get("mode", "replace") == "replace":
+        return "training return (shaped: the fuzzy reward alone)"
+    return f"training return (shaped: env reward + {r.get('weight', 1.0)} × fuzzy reward)"
+
+
+def episode_series(seed_folder: Path, x: str = "episodes") -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(x, returns, lengths)`` of one seed's ``episodes.json`` (``x``: episode number, or the
+    step at which each episode ended); ``None`` when the file is missing or unreadable."""
+    import json
+
+    try:
+        doc = json.loads((Path(seed_folder) / "episodes.json").read_text(encoding="utf-8"))
+        returns = np.asarray(doc["returns"], dtype=np.float64)
+        lengths = np.asarray(doc["lengths"], dtype=np.float64)
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if returns.ndim != 1 or returns.shape != lengths.shape or returns.size == 0:
+        return None
+    xs = np.cumsum(lengths) if x == "timesteps" else np.arange(1, returns.size + 1, dtype=np.float64)
+    return xs, returns, lengths
+
+
+def episode_curves(
+    seed_folders: Sequence[Path], window: int, x: str = "episodes", max_points: int = 2000
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Each seed's mean return of the last ``window`` episodes at every episode (the runner's
+    ``mean_return_last_k``, at every episode rather than at every metric row), aligned on one
+    grid of at most ``max_points`` points (:func:`align_runs`); ``None`` without episodes."""
+    runs = [s for s in (episode_series(f, x) for f in seed_folders) if s is not None]
+    if not runs:
+        return None
+    xs = [r[0] for r in runs]
+    ys = [moving_average(r[1], window) for r in runs]
+    n = min(max_points, max(len(v) for v in xs))
+    return align_runs(xs, ys, n_points=max(n, 2))
+
+
+def plot_episode_returns(
+    curves: Mapping[str, Sequence[Path]],
+    path: str | Path,
+    *,
+    window: int,
+    x: str = "episodes",
+    reward: Mapping[str, Any] | None = None,
+    extra: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    title: str = "",
+    smooth: int = 1,
+) -> Path | None:
+    """Per-episode learning curves from each seed folder's ``episodes.json``: the mean over
+    seeds of the mean return of the last ``window`` episodes, with its bootstrap band; the
+    y label says the smoothing and whether the returns are shaped (:func:`return_label`).
+    ``extra`` adds curves already on a grid (e.g. the unshaped ``eval_return`` of the metric
+    rows).  ``None`` when no seed has episodes."""
+    xy: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for label, folders in curves.items():
+        got = episode_curves(folders, window, x)
+        if got is not None and got[1].size:
+            xy[label] = got
+    if not xy:
+        return None
+    xy.update(extra or {})
+    ylabel = f"{return_label(reward)}\nmean of the last {window} episodes, every episode"
+    if smooth > 1:
+        ylabel += f", then a moving average of {smooth} points"
+    return _draw(xy, path, xlabel="episode" if x == "episodes" else "timesteps", ylabel=ylabel, title=title,
+                 smooth=smooth)  # fmt: skip
+
+
+def metric_grid(
+    metrics: Sequence[Mapping[str, Sequence[Any]]], x: str, y: str
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The metric rows' ``y`` over ``x`` of several seeds on one grid (``None`` if absent)."""
+
+    def col(m: Mapping[str, Sequence[Any]], name: str) -> np.ndarray:
+        return np.asarray([np.nan if v is None or v == "" else float(v) for v in m[name]], dtype=np.float64)
+
+    ms = [m for m in metrics if y in m and x in m and any(v is not None and v != "" for v in m[y])]
+    if not ms:
+        return None
+    return align_runs([col(m, x) for m in ms], [col(m, y) for m in ms])

@@ -78,6 +78,10 @@ def get_runs(root: str | Path, ids: list[str]) -> list[RunInfo]:
         if rid in known:
             out.append(known[rid])
             continue
+        points = [r for k, r in known.items() if k.startswith(rid.rstrip("/") + "/")]
+        if points:  # a sweep's name: every point of it
+            out.extend(points)
+            continue
         p = Path(rid)
         doc = _read(p / EXPERIMENT)
         if doc is None:
@@ -198,8 +202,17 @@ def plot_compare(
 ) -> Path:
     """One figure with each run's mean curve and band across its seeds."""
     from fuzzyrl.experiments.experiment import read_metrics
-    from fuzzyrl.experiments.plots import plot_metric_runs
+    from fuzzyrl.experiments.plots import PER_EPISODE_METRIC, plot_episode_returns, plot_metric_runs
 
+    if y == PER_EPISODE_METRIC:  # at every episode, from each seed's episodes.json
+        cfgs = [r.config for r in runs]
+        window = int(cfgs[0].get("metrics", {}).get("window", 100)) if cfgs else 100
+        kinds = {str(c.get("reward", {}).get("kind", "env")) for c in cfgs}
+        reward = cfgs[0].get("reward") if len(kinds) == 1 else {"kind": "mixed"}
+        seeds = {r.id: sorted(p for p in r.path.glob("seed-*") if p.is_dir()) for r in runs}
+        drawn = plot_episode_returns(seeds, path, window=window, x=x, reward=reward, title="comparison", smooth=smooth)
+        if drawn is not None:
+            return drawn
     curves = {}
     for r in runs:
         ms = [read_metrics(p) for p in sorted(r.path.glob("seed-*/metrics.csv"))]
