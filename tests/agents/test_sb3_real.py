@@ -48,3 +48,11 @@ def test_sb3s_callback_can_stop_on_its_own_after_max_episodes() -> None:
     agent = QLearning(_env(), seed=1)
     agent.learn(100_000, callback=callbacks.StopTrainingOnMaxEpisodes(max_episodes=3))
     assert len(agent.episode_returns) == 3
+
+
+def test_sb3s_progress_bar_reads_total_timesteps_from_locals(capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("tqdm")
+    agent = QLearning(_env(), seed=2)
+    agent.learn(500, callback=callbacks.ProgressBarCallback())
+    assert agent.num_timesteps == 500
+    capsys.readouterr()
