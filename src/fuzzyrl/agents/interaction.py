@@ -4,7 +4,8 @@
 ``total_episodes``, or both, whichever ends first), the callback protocol, the progress bar,
 the step and episode bookkeeping (``num_timesteps``, ``episode_returns``,
 ``episode_lengths``) and continuing where the last call stopped.  It also owns the env:
-the first reset is seeded from the learner's seed, ``set_env``/``get_env`` swap it, and
+the first reset is seeded from the learner's seed, ``set_env``/``get_env`` swap it (a
+fresh env, one never reset, is treated as ``set_env`` would: see :func:`env_needs_reset`), and
 :meth:`~InteractiveAgent.check_spaces` refuses a world the learner cannot handle, naming
 the space and what the learner :attr:`~InteractiveAgent.accepts`.  A learner supplies:
 
@@ -26,6 +27,9 @@ import functools
 import inspect
 from typing import Any, ClassVar, Self
 
+import gymnasium as gym
+from gymnasium.wrappers import OrderEnforcing
+
 from fuzzyrl import validation as v
 from fuzzyrl.agents.callbacks import BaseCallback, make_callback, step_locals
 from fuzzyrl.agents.exploration import RandomStream
@@ -39,8 +43,6 @@ UNLIMITED = 2**62
 
 def vector_env_refusal(env: Any, where: str) -> None:
     """Refuse a Stable-Baselines3 ``VecEnv`` or a Gymnasium ``VectorEnv``: a learner acts in one env."""
-    import gymnasium as gym
-
     sb3_like = all(callable(getattr(env, m, None)) for m in ("step_async", "step_wait"))
     is_vec = isinstance(env, gym.vector.VectorEnv) or (hasattr(env, "num_envs") and sb3_like)
     if is_vec:
@@ -48,6 +50,24 @@ def vector_env_refusal(env: Any, where: str) -> None:
             f"{where}: env {type(env).__name__} is a vector env ({getattr(env, 'num_envs', '?')} copies); fuzzyrl "
             "learners act in one env: pass a single gymnasium.Env, e.g. gymnasium.make(ID)"
         )
+
+
+def env_needs_reset(env: Any) -> bool:
+    """Whether ``env`` has never been reset, so it cannot continue an episode: an
+    ``OrderEnforcing`` wrapper in its chain (``gym.make`` adds one) says it has not been
+    reset, or, without one, the unwrapped Gymnasium env has not created its random
+    generator yet (``reset`` creates it).  A learner loaded with such an env starts a fresh
+    episode instead of stepping an env that is in no state."""
+    e = env
+    for _ in range(64):  # a wrapper chain, not a cycle
+        if isinstance(e, OrderEnforcing):
+            return not e.has_reset
+        inner = getattr(e, "env", None)
+        if inner is None or inner is e:
+            break
+        e = inner
+    base = getattr(env, "unwrapped", None)
+    return isinstance(base, gym.Env) and getattr(base, "_np_random", None) is None
 
 
 def bar_kind(progress_bar: bool, total_timesteps: int | None) -> str | None:
@@ -158,6 +178,10 @@ class InteractiveAgent:
             if reason is not None:
                 raise ConfigError(f"{where}: {reason}")
         self.env = env
+        self._drop_episode()
+
+    def _drop_episode(self) -> None:
+        """Forget the episode in progress; the next reset is seeded from the learner's seed."""
         self._leave()
         self._env_seeded = False
         self._ep_return, self._ep_len = 0.0, 0
@@ -195,6 +219,8 @@ class InteractiveAgent:
         return n, max_eps, make_callback(callback)
 
     def _run_chunks(self, n: int, max_eps: int, cb: BaseCallback | None, bar: str | None) -> None:
+        if not self._needs_reset() and env_needs_reset(self.env):
+            self._drop_episode()  # e.g. load(path, env=gym.make(...)): as set_env(env) would
         if self._needs_reset():
             self._reset_env()
         log = self.logger if self.tensorboard_log is not None or self.verbose else None
