@@ -108,6 +108,12 @@ def _depth(doc: Any, limit: int) -> int:
     return deepest
 
 
+def nesting_depth(doc: Any, limit: int) -> int:
+    """The nesting depth of parsed JSON or TOML data (dicts and lists), counted without
+    recursion; stops counting past ``limit``."""
+    return _depth(doc, limit)
+
+
 def parse_json(data: bytes, where: str, limits: LoadLimits = DEFAULT_LIMITS) -> Any:
     """Parse an untrusted JSON document: ``NaN``/``Infinity``, overflowing numbers, nesting
     deeper than ``limits.json_depth`` and bad UTF-8 raise SaveFileError naming ``where``."""

@@ -90,7 +90,7 @@ def test_the_estimate_is_printed_before_the_runs_start(write_config, tmp_path, c
     path = write_config(config_text(steps=2000, every=1000, seeds="[0, 1]"))
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
     err = capsys.readouterr().err
-    assert "plan: 2 run(s), 4,000 environment steps, at most" in err
+    assert "plan: 2 run(s), 4,000 environment steps (+ at most 800 evaluation steps), at most" in err
     assert err.index("plan:") < err.index("started")
 
 

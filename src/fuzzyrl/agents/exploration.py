@@ -30,7 +30,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
+from fuzzyrl.agents.schedules import Schedule, as_schedule
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.policies import RandomStream, greedy_action
 
@@ -216,11 +216,14 @@ def make_exploration(value: Any, where: str) -> Exploration:
         kind = value.get("kind")
         if kind == "greedy":
             return Greedy(_check_tie_break(value.get("tie_break", "uniform"), where))
+        need = {"epsilon_greedy": "epsilon", "boltzmann": "temperature"}.get(str(kind))
+        if need is not None and need not in value:
+            raise ConfigError(f"{where}: exploration {value!r} has no {need!r}; e.g. {need} = 0.1 or a schedule table")
         if kind == "epsilon_greedy":
             tie = _check_tie_break(value.get("tie_break", "uniform"), where)
-            return EpsilonGreedy(schedule_from_dict(value["epsilon"], where), tie)
+            return EpsilonGreedy(as_schedule(value["epsilon"], "epsilon", where), tie)
         if kind == "boltzmann":
-            return Boltzmann(schedule_from_dict(value["temperature"], where))
+            return Boltzmann(as_schedule(value["temperature"], "temperature", where))
         raise ConfigError(f"{where}: exploration kind {kind!r} is unknown; use greedy, epsilon_greedy, boltzmann")
     if isinstance(value, int | float | Schedule) and not isinstance(value, bool):
         return EpsilonGreedy(value)

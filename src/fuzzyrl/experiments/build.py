@@ -19,6 +19,7 @@ import numpy as np
 
 from fuzzyrl.errors import ConfigError, FuzzyRLError
 from fuzzyrl.experiments.estimate import agent_bytes
+from fuzzyrl.savefile import DEFAULT_LIMITS
 
 if TYPE_CHECKING:
     from fuzzyrl.experiments.config import ExperimentConfig
@@ -133,16 +134,59 @@ def check_buildable(cfg: ExperimentConfig) -> int:
     return size
 
 
+def space_cells(space: Any) -> int | None:
+    """The number of values of a finite space (Discrete, MultiDiscrete, MultiBinary, a Tuple of
+    those); ``None`` for a continuous one."""
+    from gymnasium import spaces
+
+    if isinstance(space, spaces.Discrete):
+        return int(space.n)
+    if isinstance(space, spaces.MultiDiscrete):
+        return int(np.prod(np.asarray(space.nvec, dtype=object)))
+    if isinstance(space, spaces.MultiBinary):
+        return 2 ** int(np.prod(space.shape))
+    if isinstance(space, spaces.Tuple):
+        sizes = [space_cells(s) for s in space.spaces]
+        return None if any(n is None for n in sizes) else int(np.prod(np.asarray(sizes, dtype=object)))
+    return None
+
+
+def check_table_size(env: Any, where: str, cells: int = DEFAULT_LIMITS.cells) -> None:
+    """Refuse a world whose state-action table (observation values × action values) is over
+    ``cells`` entries, before any learner allocates it: the limit is the one a checkpoint's
+    tables are read back with (``LoadLimits.cells``), so every run the config check accepts
+    can be resumed."""
+    n_s, n_a = space_cells(env.observation_space), space_cells(env.action_space)
+    if n_s is not None and n_a is not None and n_s * n_a > cells:
+        raise ConfigError(
+            f"{where}: the world's table would hold {n_s:,} states × {n_a:,} actions = {n_s * n_a:,} entries, "
+            f"over the limit of {cells:,} entries a checkpoint may hold (LoadLimits.cells)"
+        )
+
+
+def check_agent_arrays(agent: Any, where: str, cells: int = DEFAULT_LIMITS.cells) -> None:
+    """Refuse a learner holding an array of more than ``cells`` entries (its checkpoints could
+    not be read back; see :func:`check_table_size`)."""
+    for name, value in vars(agent).items():
+        if isinstance(value, np.ndarray) and value.size > cells:
+            raise ConfigError(
+                f"{where}: the learner's {name} holds {value.size:,} entries {value.shape}, over the limit of "
+                f"{cells:,} entries a checkpoint may hold (LoadLimits.cells)"
+            )
+
+
 def _agent_size(cfg: ExperimentConfig, env: Any, where: str) -> int:
     """Build the agent once (its parameters and ``budget.fast_path`` checked); its array bytes."""
+    check_table_size(env, f"{where}: [agent] name = {cfg.agent['name']!r} on env.id = {cfg.env['id']!r}")
     try:
         agent = build_agent(cfg, env, seed=cfg.seeds[0])
         learn_options(agent, cfg)
-        return agent_bytes(agent)
     except FuzzyRLError as exc:
         raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {exc}") from None
-    except TypeError as exc:
-        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {exc}") from None
+    except Exception as exc:  # a learner's own check that is not a FuzzyRLError: still one line
+        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {type(exc).__name__}: {exc}") from None
+    check_agent_arrays(agent, f"{where}: [agent] name = {cfg.agent['name']!r}")
+    return agent_bytes(agent)
 
 
 def _check_reward(cfg: ExperimentConfig, where: str) -> None:

@@ -99,6 +99,23 @@ def _execution_options(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="start even past the work limits (1,000 runs, 10^9 steps, 10 GiB; see docs/EXPERIMENTS.md)",
     )
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one key of the file, e.g. --set budget.steps=20000 --set agent.alpha=0.1 "
+        "(VALUE is a TOML value, or a bare word as a string; checked like the file); repeatable",
+    )
+    p.add_argument(
+        "--seeds", type=_positive_int, default=None, metavar="N", help="run seeds 0 … N−1 instead of the file's seeds"
+    )
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="check everything, print the resolved config (TOML) and the work estimate, write nothing",
+    )
 
 
 def cmd_run(args: argparse.Namespace, sweep: bool = False) -> int:
@@ -112,12 +129,19 @@ def cmd_run(args: argparse.Namespace, sweep: bool = False) -> int:
 
     if args.resume and args.force:
         raise ConfigError("--resume and --force contradict each other; give one")
-    cfg = load_config(args.file, limits=None if args.yes else DEFAULT_WORK_LIMITS)
+    cfg = load_config(
+        args.file,
+        limits=None if args.yes else DEFAULT_WORK_LIMITS,
+        overrides=getattr(args, "overrides", []),
+        seeds=getattr(args, "seeds", None),
+    )
     if not sweep and cfg.sweep:
         raise ConfigError(
             f"{args.file} has a [sweep] table; run the grid with `fuzzyrl sweep {args.file}`"
         )
     configs = expand_sweep(cfg) if sweep else [cfg]
+    if getattr(args, "dry_run", False):
+        return _dry_run(cfg, configs, args)
     ex.check_output(args.out)
     options = {"resume": args.resume, "force": args.force, "quiet": args.quiet, "sweep_root": sweep}
     ex.plan(configs, args.out, **options)  # every check, before the first write
@@ -146,6 +170,20 @@ def cmd_run(args: argparse.Namespace, sweep: bool = False) -> int:
 
         ids = {p.folder.relative_to(args.out.resolve()).as_posix() for p in plans}
         console(stderr=True).print(list_table([r for r in find_runs(args.out) if r.id in ids]))
+    return 0
+
+
+def _dry_run(cfg: Any, configs: list[Any], args: argparse.Namespace) -> int:
+    """``--dry-run``: the resolved config as TOML on stdout, the folders and the estimate as
+    comments; nothing is written."""
+    from fuzzyrl.experiments.config import to_toml
+
+    print(to_toml(cfg), end="")
+    folders = [args.out / cfg.name / c.variant_slug if c.variant else args.out / cfg.name for c in configs]
+    print(f"\n# run folder(s): {', '.join(str(f) for f in folders[:5])}{' …' if len(folders) > 5 else ''}")
+    if cfg.estimate is not None:
+        print(f"# estimate: {cfg.estimate.describe()}")
+    print("# dry run: nothing was written")
     return 0
 
 

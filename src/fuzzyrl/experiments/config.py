@@ -71,7 +71,7 @@ import itertools
 import math
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -86,6 +86,7 @@ from fuzzyrl.experiments.estimate import (
     check_runs,
     estimate,
 )
+from fuzzyrl.savefile import nesting_depth
 
 TOP_KEYS = (
     "name",
@@ -219,18 +220,56 @@ class ExperimentConfig:
 
     @property
     def variant_slug(self) -> str:
-        """A folder-safe name of the grid point, e.g. ``alpha=0.1,gamma=0.9``."""
-        parts = []
-        for key, value in self.variant.items():
-            short = key.split(".")[-1]
-            text = re.sub(r"[^A-Za-z0-9_.+-]", "_", str(value))
-            parts.append(f"{short}={text}")
-        return ",".join(parts)
+        """A folder-safe name of the grid point, e.g. ``alpha=0.1,gamma=0.9``; see :func:`value_slug`."""
+        return ",".join(f"{key.split('.')[-1]}={value_slug(value)}" for key, value in self.variant.items())
 
 
-def load_config(path: str | Path, limits: WorkLimits | None = DEFAULT_WORK_LIMITS) -> ExperimentConfig:
+def _exact(value: Any) -> str:
+    """A value's exact text (types told apart: ``1``, ``1.0``, ``true`` and ``"1"`` differ)."""
+    import json
+
+    return json.dumps(value, sort_keys=True, ensure_ascii=False, allow_nan=True)
+
+
+def value_slug(value: Any) -> str:
+    """A folder-safe name of one swept value, different for different values: a number or a
+    boolean as Python writes it (``0.1``, ``True``); a string of letters, digits and ``_.+-``
+    that does not read as a number or a boolean as itself; anything else (``obs % 12``, a
+    list, a table, a long string) as a cleaned prefix plus ``~`` and 10 hex digits of the
+    SHA-256 of its exact text, so two values never share a folder."""
+    import hashlib
+
+    text = str(value)
+    clean = re.sub(r"[^A-Za-z0-9_.+-]", "_", text)[:40]
+    if isinstance(value, bool | int) or (isinstance(value, float) and math.isfinite(value)):
+        plain = len(text) <= 40
+    else:
+        plain = (isinstance(value, str) and clean == text and text not in ("", ".", "..", "True", "False")
+                 and not _is_number(text))  # fmt: skip
+    if plain:
+        return clean
+    return f"{clean}~{hashlib.sha256(_exact(value).encode()).hexdigest()[:10]}"
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def load_config(
+    path: str | Path,
+    limits: WorkLimits | None = DEFAULT_WORK_LIMITS,
+    overrides: Sequence[str] = (),
+    seeds: int | None = None,
+) -> ExperimentConfig:
     """Read and validate an experiment file; raises ConfigError naming what is wrong.
-    ``limits`` bounds the work (``None``: no bound, the CLI's ``--yes``)."""
+    ``limits`` bounds the work (``None``: no bound, the CLI's ``--yes``).  ``overrides`` are
+    ``KEY=VALUE`` texts (the CLI's ``--set``, see :func:`apply_overrides`) and ``seeds`` a
+    seed count (``--seeds N``: seeds 0 … N−1), applied to the file's tables before any check,
+    so they are typed by the same checks as the file."""
     p = Path(path)
     if not p.is_file():
         raise ConfigError(f"{p}: no such experiment file")
@@ -238,9 +277,80 @@ def load_config(path: str | Path, limits: WorkLimits | None = DEFAULT_WORK_LIMIT
         data = tomllib.loads(p.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise ConfigError(f"{p}: nested deeper than the limit of {MAX_DEPTH} levels") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{p}: cannot be read ({exc})") from None
-    return parse_config(data, source=str(p), base_dir=p.resolve().parent, limits=limits)
+    _check_depth(data, str(p))
+    applied = apply_overrides(data, overrides, str(p))
+    if seeds is not None:
+        if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+            raise ConfigError(f"{p}: --seeds {seeds!r} is not allowed; give an integer ≥ 1")
+        data["seeds"] = {"start": 0, "count": seeds}
+        applied.append(("--seeds", "seeds", str(seeds)))
+    try:
+        return parse_config(data, source=str(p), base_dir=p.resolve().parent, limits=limits)
+    except ConfigError as exc:
+        raise _name_override(exc, applied, str(p)) from None
+
+
+#: the deepest nesting a config may have (tables and arrays), so that every later step — the
+#: resolved copy in ``experiment.json`` included — reads it back within ``LoadLimits.json_depth``
+MAX_DEPTH = 16
+
+
+def _check_depth(data: Any, source: str) -> None:
+    if nesting_depth(data, MAX_DEPTH) > MAX_DEPTH:
+        raise ConfigError(f"{source}: nested deeper than the limit of {MAX_DEPTH} levels of tables and arrays")
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: a TOML value (``20000``, ``0.1``, ``true``, ``"x"``, ``[1, 2]``,
+    ``{kind = "linear", …}``), else the text itself as a string (``--set agent.name=sarsa``)."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except (tomllib.TOMLDecodeError, RecursionError):
+        if text[:1] in ("[", "{", '"', "'") or "\n" in text:
+            raise ConfigError(f"{text!r} is not a TOML value") from None
+        return text
+
+
+def apply_overrides(data: dict[str, Any], overrides: Sequence[str], source: str) -> list[tuple[str, str, str]]:
+    """Set each ``KEY=VALUE`` of ``overrides`` in ``data`` (``KEY`` dotted:
+    ``budget.steps``, ``env.kwargs.is_slippery``; ``VALUE`` by :func:`parse_value`); returns
+    ``(option, key, value text)`` per override for the error messages."""
+    applied = []
+    for item in overrides:
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        where = f"{source}: --set {item}"
+        parts = key.split(".")
+        if not eq or not key or any(not p for p in parts):
+            raise ConfigError(f"{where}: expected KEY=VALUE with a dotted KEY, e.g. --set budget.steps=20000")
+        try:
+            value = parse_value(text.strip())
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        node = data
+        for i, part in enumerate(parts[:-1]):
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"{where}: '{'.'.join(parts[: i + 1])}' is not a table")
+        node[parts[-1]] = value
+        _check_depth(data, where)
+        applied.append((f"--set {key}", key, text.strip()))
+    return applied
+
+
+def _name_override(exc: ConfigError, applied: list[tuple[str, str, str]], source: str) -> ConfigError:
+    """The error, naming the ``--set`` (or ``--seeds``) it came from when it names its key."""
+    msg = str(exc)
+    for option, key, text in reversed(applied):
+        last = key.split(".")[-1]
+        if f"'{key}" in msg or f"{key} " in msg or re.search(rf"\b{re.escape(last)}\b", msg):
+            body = msg[len(source) + 2 :] if msg.startswith(source + ": ") else msg
+            return ConfigError(f"{source}: {option}={text}: {body}")
+    return exc
 
 
 def parse_config(
@@ -252,6 +362,7 @@ def parse_config(
     """Validate a parsed TOML document; see the module docstring for the format."""
     chk = _Checker(source)
     base = base_dir or Path.cwd()
+    _check_depth(data, source)
     chk.keys(data, TOP_KEYS, "")
     if "name" not in data:
         raise chk.fail(
@@ -326,7 +437,112 @@ def _env(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
     kwargs = t.get("kwargs", {})
     if not isinstance(kwargs, dict):
         raise chk.fail(f"'env.kwargs' = {kwargs!r} must be a table")
-    return {"id": chk.string("env.id", t["id"]), "kwargs": dict(kwargs)}
+    env_id = chk.string("env.id", t["id"])
+    check_env_kwargs(chk, env_id, kwargs)
+    return {"id": env_id, "kwargs": dict(kwargs)}
+
+
+_SIMPLE = (bool, int, float, str)
+
+
+def _accepts(expected: tuple[type, ...], value: Any) -> bool:
+    """Whether a TOML value fits the types ``expected`` (a bool is not a number, an int is a float)."""
+    for t in expected:
+        if t is bool and isinstance(value, bool):
+            return True
+        if t is int and isinstance(value, int) and not isinstance(value, bool):
+            return True
+        if t is float and isinstance(value, int | float) and not isinstance(value, bool):
+            return True
+        if t is str and isinstance(value, str):
+            return True
+    return False
+
+
+def _expected_types(hint: Any, default: Any) -> tuple[type, ...] | None:
+    """The simple types a parameter takes, from its annotation (``X | None`` too) or, when it
+    has none, from its default value; ``None`` when neither says (the value is not checked)."""
+    import types
+    import typing
+
+    if hint is not None and hint is not inspect.Parameter.empty:
+        members = typing.get_args(hint) if typing.get_origin(hint) in (typing.Union, types.UnionType) else (hint,)
+        members = tuple(m for m in members if m is not type(None))
+        if members and all(m in _SIMPLE for m in members):
+            return members
+        return None
+    if isinstance(default, _SIMPLE):
+        return (type(default),)
+    return None
+
+
+def _env_parameters(env_id: str) -> tuple[dict[str, tuple[type, ...] | None], bool] | None:
+    """``({name: the simple types it takes or None}, takes **kwargs)`` of what
+    ``gymnasium.make(env_id, ...)`` passes on: its own keywords and the env constructor's;
+    ``None`` when the id or its constructor cannot be looked up (building it reports that)."""
+    import typing
+
+    import gymnasium
+    from gymnasium.envs.registration import load_env_creator
+
+    import fuzzyrl  # noqa: F401  (registers the worlds)
+    from fuzzyrl.envs.registration import NAMESPACE
+
+    for cand in (env_id, f"{NAMESPACE}/{env_id}"):
+        if cand in gymnasium.registry:
+            spec = gymnasium.registry[cand]
+            break
+    else:
+        return None
+    try:
+        creator: Any = load_env_creator(spec.entry_point) if isinstance(spec.entry_point, str) else spec.entry_point
+        target = getattr(creator, "__init__") if isinstance(creator, type) else creator  # noqa: B009
+        sig = inspect.signature(target)
+    except (ImportError, AttributeError, ValueError, TypeError, gymnasium.error.Error):
+        return None
+    try:
+        hints = typing.get_type_hints(target)
+    except Exception:  # unresolvable annotations: fall back to the defaults' types
+        hints = {}
+    params: dict[str, tuple[type, ...] | None] = {}
+    var_kw = False
+    for name, par in sig.parameters.items():
+        if name == "self" or par.kind in (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.VAR_POSITIONAL):
+            continue
+        if par.kind is inspect.Parameter.VAR_KEYWORD:
+            var_kw = True
+            continue
+        params[name] = _expected_types(hints.get(name, par.annotation), par.default)
+    make_sig = inspect.signature(gymnasium.make)
+    make_hints = typing.get_type_hints(gymnasium.make)
+    for name, par in make_sig.parameters.items():
+        if name != "id" and par.kind is not inspect.Parameter.VAR_KEYWORD:
+            params.setdefault(name, _expected_types(make_hints.get(name), par.default))
+    params.setdefault("render_mode", (str,))
+    return params, var_kw
+
+
+def check_env_kwargs(chk: _Checker, env_id: str, kwargs: Mapping[str, Any]) -> None:
+    """Refuse an ``env.kwargs`` entry the env's constructor (or ``gymnasium.make``) does not
+    take, with a did-you-mean, and a value of the wrong type for its annotation or default
+    (a string is not a boolean: ``is_slippery = "false"`` would be true)."""
+    found = _env_parameters(env_id)
+    if found is None:
+        return
+    params, var_kw = found
+    for key, value in kwargs.items():
+        if key not in params:
+            if var_kw:
+                continue
+            raise chk.fail(
+                f"'env.kwargs.{key}' = {value!r} is not a parameter of {env_id}; it takes "
+                f"{', '.join(sorted(params))}{_suggest(key, sorted(params))}"
+            )
+        expected = params[key]
+        if expected is not None and not _accepts(expected, value):
+            names = " or ".join({bool: "a boolean (true/false)", int: "an integer", float: "a number",
+                                 str: "a string"}[t] for t in expected)  # fmt: skip
+            raise chk.fail(f"'env.kwargs.{key}' = {value!r} is not {names}")
 
 
 def agent_keys(agent_name: str) -> tuple[str, ...]:
@@ -474,6 +690,10 @@ def _sweep(chk: _Checker, t: dict[str, Any]) -> dict[str, list[Any]]:
             )
         if not isinstance(values, list) or not values:
             raise chk.fail(f"sweep '{key}' = {values!r} must be a non-empty list of values")
+        exact = [_exact(v) for v in values]
+        dup = [v for v, e in zip(values, exact, strict=True) if exact.count(e) > 1]
+        if dup:
+            raise chk.fail(f"sweep '{key}' = {values!r} repeats {dup[0]!r}; each value may appear once")
         out[key] = list(values)
     return out
 
@@ -514,8 +734,11 @@ def _recheck(cfg: ExperimentConfig, keys: list[str]) -> None:
     """Validate a sweep variant's changed tables again."""
     chk = _Checker(f"{cfg.source} (sweep point {cfg.variant})")
     sections = {k.split(".")[0] for k in keys}
+    base = Path(cfg.source).resolve().parent if cfg.source else Path.cwd()
     if "agent" in sections:
-        cfg.agent = _agent(chk, cfg.agent, Path(cfg.source).resolve().parent if cfg.source else Path.cwd())
+        cfg.agent = _agent(chk, cfg.agent, base)
+    if "reward" in sections:
+        cfg.reward = _reward(chk, {k: v for k, v in cfg.reward.items() if v is not None}, base)
     if "budget" in sections:
         cfg.budget = _budget(chk, {k: v for k, v in cfg.budget.items() if v is not None})
     if "eval" in sections:
@@ -524,3 +747,52 @@ def _recheck(cfg: ExperimentConfig, keys: list[str]) -> None:
         cfg.metrics = _metrics(chk, cfg.metrics)
     if "env" in sections:
         cfg.env = _env(chk, cfg.env)
+
+
+# --------------------------------------------------------------------------- writing TOML
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _toml_key(key: str) -> str:
+    import json
+
+    return key if _BARE_KEY.match(key) else json.dumps(key, ensure_ascii=False)
+
+
+def _toml_value(value: Any) -> str:
+    import json
+
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        items = [f"{_toml_key(str(k))} = {_toml_value(v)}" for k, v in value.items() if v is not None]
+        return "{" + ", ".join(items) + "}"
+    raise ConfigError(f"{value!r} cannot be written as TOML")
+
+
+def to_toml(cfg: ExperimentConfig) -> str:
+    """The resolved config as an experiment file (``fuzzyrl run --dry-run`` prints it; read
+    back it gives the same config).  Keys whose value is unset (``None``) are left out."""
+    data = cfg.to_dict()
+    data.pop("variant")
+    lines = []
+    for key, value in data.items():
+        if not isinstance(value, dict) and value is not None:
+            lines.append(f"{_toml_key(key)} = {_toml_value(value)}")
+    for key, value in data.items():
+        if isinstance(value, dict) and (value or key in ("env", "agent", "budget")):
+            lines.append(f"\n[{key}]")
+            lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in value.items() if v is not None]
+    return "\n".join(lines) + "\n"

@@ -1,7 +1,9 @@
 """What a command will cost, estimated before anything starts: runs, steps and disk.
 
 ``fuzzyrl run`` / ``sweep`` print the estimate and refuse a config past :class:`WorkLimits`
-(1,000 runs, 10⁹ environment steps, 10 GiB on disk by default) unless ``--yes`` is given
+(1,000 runs, 10⁹ steps of work — training steps, evaluation steps and planning updates —
+and 10 GiB on disk by default; an episodes-only budget on a world without an episode step
+limit has no bound and is refused too) unless ``--yes`` is given
 (``limits=None`` in :func:`fuzzyrl.experiments.config.load_config`).  The run count (grid
 points × seeds) is checked before the sweep or the seed list is expanded, so
 ``seeds.count = 10**8`` is refused at once instead of filling the memory.
@@ -44,16 +46,30 @@ DEFAULT_WORK_LIMITS = WorkLimits()
 
 @dataclass(frozen=True)
 class Estimate:
-    """Runs, total environment steps (``None``: only an episode budget, no step bound) and
-    an upper bound of the bytes written."""
+    """Runs, total training environment steps (``None``: only an episode budget on a world
+    with no episode step limit, no bound), an upper bound of the evaluation steps and of the
+    planning updates (Dyna's ``n_planning`` per real step), and an upper bound of the bytes
+    written.  :attr:`work` — steps, evaluation steps and planning updates — is what
+    ``WorkLimits.steps`` bounds."""
 
     runs: int
     steps: int | None
     disk_bytes: int
+    eval_steps: int = 0
+    planning: int = 0
+    #: why ``steps`` is ``None`` (the config key and the env that leave it unbounded)
+    unbounded: str = ""
+
+    @property
+    def work(self) -> int | None:
+        return None if self.steps is None else self.steps + self.eval_steps + self.planning
 
     def describe(self) -> str:
         steps = "an unbounded number of" if self.steps is None else f"{self.steps:,}"
-        return f"{self.runs:,} run(s), {steps} environment steps, at most {_size(self.disk_bytes)} on disk"
+        extra = [f"{n:,} {what}" for n, what in ((self.eval_steps, "evaluation steps"),
+                                                  (self.planning, "planning updates")) if n]  # fmt: skip
+        more = f" (+ at most {' and '.join(extra)})" if extra else ""
+        return f"{self.runs:,} run(s), {steps} environment steps{more}, at most {_size(self.disk_bytes)} on disk"
 
 
 def _size(n: float) -> str:
@@ -75,20 +91,56 @@ def check_runs(n_points: int, n_seeds: int, limits: WorkLimits | None, where: st
         )
 
 
+def episode_cap(cfg: Any) -> int | None:
+    """The env's episode step limit: ``env.kwargs.max_episode_steps``, else its registration's
+    (``None``: none)."""
+    cap = cfg.env["kwargs"].get("max_episode_steps")
+    if cap is None:
+        import gymnasium
+
+        from fuzzyrl.envs.registration import NAMESPACE
+
+        for env_id in (cfg.env["id"], f"{NAMESPACE}/{cfg.env['id']}"):
+            if env_id in gymnasium.registry:
+                cap = gymnasium.registry[env_id].max_episode_steps
+                break
+    return None if cap is None else int(cap)
+
+
 def run_steps(cfg: Any) -> int | None:
     """A run's step bound: ``budget.steps``, else episodes × the env's episode step limit."""
     budget = cfg.budget
     if budget["steps"] is not None:
         return int(budget["steps"])
-    cap = cfg.env["kwargs"].get("max_episode_steps")
-    if cap is None:
-        import gymnasium
+    cap = episode_cap(cfg)
+    return None if cap is None else int(budget["episodes"]) * cap
 
-        try:
-            cap = gymnasium.spec(cfg.env["id"]).max_episode_steps
-        except gymnasium.error.Error:
-            cap = None
-    return None if cap is None else int(budget["episodes"]) * int(cap)
+
+def eval_steps(cfg: Any, per_run: int) -> int:
+    """An upper bound of one run's evaluation steps: evaluations (one per ``eval.every`` steps
+    and one at the end) × ``eval.episodes`` × the episode cap (``eval.max_steps``, or the env's
+    limit when smaller); 0 when ``eval_return`` is not recorded."""
+    if "eval_return" not in cfg.metrics["record"]:
+        return 0
+    every = int(cfg.eval["every"])
+    n_evals = (per_run // every if every > 0 else 0) + 1
+    cap = int(cfg.eval["max_steps"])
+    env_cap = episode_cap(cfg)
+    return n_evals * int(cfg.eval["episodes"]) * (cap if env_cap is None else min(cap, env_cap))
+
+
+def planning_updates(cfg: Any, per_run: int) -> int:
+    """One run's planning updates: the learner's ``n_planning`` (its default when the config
+    leaves it out) × its real steps; 0 for learners that do not plan."""
+    n = cfg.agent.get("n_planning")
+    if n is None:
+        import inspect
+
+        from fuzzyrl.agents.registry import agent_class
+
+        par = inspect.signature(agent_class(cfg.agent["name"])).parameters.get("n_planning")
+        n = None if par is None else par.default
+    return 0 if not isinstance(n, int) or isinstance(n, bool) else n * per_run
 
 
 def agent_bytes(agent: Any) -> int:
@@ -104,31 +156,46 @@ def agent_bytes(agent: Any) -> int:
 
 def estimate(configs: list[Any], agent_size: int) -> Estimate:
     """The estimate of running every config of ``configs`` (grid points) for its seeds."""
-    runs, steps, disk = 0, 0, 0
-    unbounded = False
+    runs, steps, disk, evals, planning = 0, 0, 0, 0, 0
+    unbounded = ""
     for cfg in configs:
         n = len(cfg.seeds)
         per_run = run_steps(cfg)
         runs += n
         if per_run is None:
-            unbounded = True
+            unbounded = (
+                f"budget.episodes = {cfg.budget['episodes']:,} without budget.steps, on env.id = {cfg.env['id']!r} "
+                "which has no episode step limit"
+            )
             per_run = int(cfg.budget["episodes"]) * 100_000  # a guess for the disk figure only
+        evals += n * eval_steps(cfg, per_run)
+        planning += n * planning_updates(cfg, per_run)
         episodes = per_run if cfg.budget["episodes"] is None else min(per_run, int(cfg.budget["episodes"]))
         every = min(cfg.budget["checkpoint_every"], cfg.eval["every"] or cfg.budget["checkpoint_every"])
         rows = math.ceil(per_run / every) + 1
         steps += n * per_run
         disk += n * (RUN_OVERHEAD + 4 * agent_size + EPISODE_BYTES * episodes + ROW_BYTES * rows)
-    return Estimate(runs, None if unbounded else steps, disk)
+    return Estimate(runs, None if unbounded else steps, disk, evals, planning, unbounded)
 
 
 def check_estimate(est: Estimate, limits: WorkLimits | None, where: str) -> None:
     """Refuse an estimate past ``limits`` (``None``: no limits, ``--yes``)."""
     if limits is None:
         return
-    if est.steps is not None and est.steps > limits.steps:
+    if est.work is None:
         raise ConfigError(
-            f"{where}: the budget makes {est.steps:,} environment steps over {est.runs:,} run(s) (budget.steps "
-            f"× seeds), over the limit of {limits.steps:,}; pass --yes to start them anyway"
+            f"{where}: {est.unbounded}: the work has no bound; give budget.steps or env.kwargs.max_episode_steps, "
+            "or pass --yes to start anyway"
+        )
+    if est.work > limits.steps:
+        parts = [f"{est.steps:,} environment steps (budget × seeds)"]
+        if est.eval_steps:
+            parts.append(f"{est.eval_steps:,} evaluation steps (evaluations × eval.episodes × eval.max_steps)")
+        if est.planning:
+            parts.append(f"{est.planning:,} planning updates (agent.n_planning × steps)")
+        raise ConfigError(
+            f"{where}: the config makes {est.work:,} steps of work over {est.runs:,} run(s): {' + '.join(parts)}, "
+            f"over the limit of {limits.steps:,}; pass --yes to start them anyway"
         )
     if est.disk_bytes > limits.disk_bytes:
         raise ConfigError(

@@ -1,0 +1,122 @@
+"""The work estimate covers all the work: evaluation episodes, Dyna's planning updates and
+episodes-only budgets enter it and the ``--yes`` gate; a table is sized from the spaces
+before a learner allocates it, against the same limit its checkpoints are read back with."""
+
+from __future__ import annotations
+
+import resource
+import subprocess
+import sys
+
+import pytest
+
+from fuzzyrl.errors import ConfigError, SaveFileError
+from fuzzyrl.experiments.build import check_table_size
+from fuzzyrl.experiments.config import load_config
+from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.savefile import DEFAULT_LIMITS
+
+from .conftest import cli_env, config_text
+
+DYNA = """
+name = "dyna"
+seeds = [0]
+[env]
+id = "fuzzyrl/BlockingMaze-v0"
+[agent]
+name = "dyna_q"
+n_planning = {n}
+[budget]
+{budget}
+"""
+
+
+def test_evaluation_episodes_count(write_config):
+    text = config_text(seeds="[0]", steps=1000).replace("episodes = 2", "episodes = 1000000000")
+    with pytest.raises(ConfigError, match=r"evaluation steps .*over the limit of 1,000,000,000"):
+        load_config(write_config(text))
+    assert load_config(write_config(text), limits=None).estimate.eval_steps > 10**9
+
+
+def test_evaluation_steps_are_bounded_by_the_env_episode_limit(write_config):
+    # 4000 steps, eval every 2000: 2 evaluations + the final one, 2 episodes, min(100, 1000) steps
+    est = load_config(write_config(config_text(seeds="[0]"))).estimate
+    assert est.eval_steps == 3 * 2 * 100 and est.work == 4000 + 600
+
+
+def test_planning_updates_count(write_config):
+    text = DYNA.format(n=10**9, budget="steps = 100")
+    with pytest.raises(ConfigError, match=r"100,000,000,000 planning updates \(agent.n_planning × steps\)"):
+        load_config(write_config(text))
+    default = load_config(write_config(DYNA.format(n=10, budget="steps = 100").replace("n_planning = 10\n", "")))
+    assert default.estimate.planning == 10 * 100  # the learner's default n_planning
+
+
+def test_an_episodes_only_budget_without_an_episode_limit_is_unbounded(write_config):
+    text = DYNA.format(n=5, budget="episodes = 10")
+    with pytest.raises(ConfigError, match="budget.episodes = 10 without budget.steps.*has no bound"):
+        load_config(write_config(text))
+    bounded = load_config(write_config(text.replace('"fuzzyrl/BlockingMaze-v0"', '"fuzzyrl/BlockingMaze-v0"\n'
+                                                    "kwargs = {max_episode_steps = 200}")))  # fmt: skip
+    assert bounded.estimate.steps == 10 * 200 and bounded.estimate.planning == 5 * 2000
+
+
+def test_the_cli_refuses_planning_work_in_one_line(write_config, tmp_path):
+    from .conftest import run_cli
+
+    proc = run_cli("run", str(write_config(DYNA.format(n=10**9, budget="steps = 100"))), "--out", str(tmp_path / "r"))
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "planning updates" in proc.stderr and not (tmp_path / "r").exists()
+
+
+BIG = """
+name = "big"
+seeds = [0]
+[env]
+id = "fuzzyrl/SwitchingPlant-v0"
+kwargs = {{n_levels = {s}, n_actions = {a}}}
+[agent]
+name = "q_learning"
+[budget]
+steps = 100
+"""
+
+
+def test_a_huge_table_is_refused_before_it_is_allocated(write_config, tmp_path):
+    """20000 × 20000 float64 is 3.2 GB: refused within 1.5 GB of address space beyond start-up."""
+    path = write_config(BIG.format(s=20000, a=20000))
+
+    def cap() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (3 * 2**30, 3 * 2**30))
+
+    proc = subprocess.run([sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(path), "--out",
+                           str(tmp_path / "r")], capture_output=True, text=True, env={**cli_env(),
+                           "OPENBLAS_NUM_THREADS": "1"}, timeout=300, preexec_fn=cap)  # fmt: skip
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert "400,000,000 entries, over the limit of 16,777,216" in proc.stderr and "LoadLimits.cells" in proc.stderr
+
+
+def test_a_table_over_the_load_limit_is_refused_when_the_config_is_read(write_config):
+    """4097 × 4096 entries: accepted before (the checkpoints it wrote were then refused on --resume)."""
+    with pytest.raises(ConfigError, match="over the limit of 16,777,216 entries a checkpoint may hold"):
+        load_config(write_config(BIG.format(s=4097, a=4096)))
+
+
+def test_the_config_limit_and_the_load_limit_are_one_number():
+    class Space:
+        def __init__(self, n: int) -> None:
+            from gymnasium.spaces import Discrete
+
+            self.space = Discrete(n)
+
+    class World:
+        def __init__(self, s: int, a: int) -> None:
+            self.observation_space, self.action_space = Space(s).space, Space(a).space
+
+    n = DEFAULT_LIMITS.cells
+    check_table_size(World(n // 4, 4), "w")  # at the limit: the config accepts it ...
+    Loaded("ckpt").cells("the Q-table", n // 4, 4)  # ... and so does reading its checkpoint back
+    with pytest.raises(ConfigError):
+        check_table_size(World(n // 4 + 1, 4), "w")
+    with pytest.raises(SaveFileError):
+        Loaded("ckpt").cells("the Q-table", n // 4 + 1, 4)
