@@ -36,6 +36,7 @@ import json
 import os
 import shutil
 import struct
+import tempfile
 import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -47,6 +48,7 @@ import numpy as np
 from fuzzyrl.errors import ConfigError, FuzzyRLError, SaveFileError
 from fuzzyrl.experiments import store
 from fuzzyrl.loadcheck import MAX_COUNT, Loaded
+from fuzzyrl.safefs import open_nofollow
 from fuzzyrl.savefile import DEFAULT_LIMITS, LoadLimits, parse_json
 
 PREFIX = "ckpt-"
@@ -158,9 +160,12 @@ class RunLog:
         c = dict.fromkeys(self._KEYS, 0) if committed is None else dict(committed)
         self.root.mkdir(parents=True, exist_ok=True)
         for name, size in ((EPISODES, c["episodes"] * _RECORD.size), (METRICS, c["rows_bytes"])):
-            with open(self.root / name, "ab") as fh:
-                fh.truncate(size)
-                os.fsync(fh.fileno())
+            fd = open_nofollow(self.root / name, os.O_WRONLY | os.O_CREAT)
+            try:
+                os.ftruncate(fd, size)
+                os.fsync(fd)
+            finally:
+                os.close(fd)
         self.state = c
 
     def append(self, agent: Any, rows: list[dict[str, Any]]) -> None:
@@ -174,7 +179,7 @@ class RunLog:
             (json.dumps(store.jsonable(row), allow_nan=False) + "\n").encode() for row in rows[st["rows"]:]
         )
         for name, data in ((EPISODES, new), (METRICS, lines)):
-            with open(self.root / name, "ab") as fh:
+            with os.fdopen(open_nofollow(self.root / name, os.O_WRONLY | os.O_CREAT | os.O_APPEND), "ab") as fh:
                 fh.write(data)
                 fh.flush()
                 os.fsync(fh.fileno())
@@ -246,18 +251,15 @@ def save(folder: Path, agent: Any, env: Any, log: RunLog, rows: list[dict[str, A
     log.append(agent, rows)
     name = f"{PREFIX}{agent.num_timesteps:012d}"
     final = root / name
-    tmp = root / f".tmp-{name}-{os.getpid()}"
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir()
+    tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{name}-{os.getpid()}-", dir=root))  # a fresh, unique folder
     with _without_history(agent):
         agent.save(tmp / "agent.zip")
     state = {"timesteps": agent.num_timesteps, "env": env_state(env), "log": log.committed()}
     store.write_json(tmp / "state.json", state)
     _fsync_dir(tmp)
     if final.exists():  # the same step again (a resumed run re-reaching it): replace
-        old = root / f".old-{name}-{os.getpid()}"
-        os.replace(final, old)
+        old = Path(tempfile.mkdtemp(prefix=f".old-{name}-{os.getpid()}-", dir=root))
+        os.replace(final, old)  # renames the old checkpoint (or a link planted there) over the empty folder
         os.replace(tmp, final)
         shutil.rmtree(old, ignore_errors=True)
     else:
@@ -285,8 +287,11 @@ def _prune(root: Path) -> None:
     for p in _complete(root)[:-KEEP]:
         shutil.rmtree(p, ignore_errors=True)
     for p in root.iterdir():
-        if p.name.startswith((".tmp-", ".old-")) and not p.name.endswith(f"-{os.getpid()}"):
-            shutil.rmtree(p, ignore_errors=True)
+        if p.name.startswith((".tmp-", ".old-")) and f"-{os.getpid()}-" not in p.name:
+            if p.is_symlink():
+                p.unlink()
+            else:
+                shutil.rmtree(p, ignore_errors=True)
 
 
 def _read_state(path: Path, limits: LoadLimits) -> dict[str, Any]:

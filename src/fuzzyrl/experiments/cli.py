@@ -18,7 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from fuzzyrl.errors import FuzzyRLError
+from fuzzyrl.errors import ConfigError, FuzzyRLError
 
 Command = Callable[[argparse.Namespace], int]
 
@@ -120,12 +120,12 @@ def _execution_options(p: argparse.ArgumentParser) -> None:
 
 def cmd_run(args: argparse.Namespace, sweep: bool = False) -> int:
     """``fuzzyrl run FILE`` / ``fuzzyrl sweep FILE``."""
-    from fuzzyrl.errors import ConfigError
     from fuzzyrl.experiments import experiment as ex
     from fuzzyrl.experiments.config import DEFAULT_WORK_LIMITS, expand_sweep, load_config
     from fuzzyrl.experiments.executors import make_executor
     from fuzzyrl.experiments.lock import RunLock
     from fuzzyrl.experiments.runner import log_line
+    from fuzzyrl.safefs import refuse_links
 
     if args.resume and args.force:
         raise ConfigError("--resume and --force contradict each other; give one")
@@ -143,12 +143,14 @@ def cmd_run(args: argparse.Namespace, sweep: bool = False) -> int:
     if getattr(args, "dry_run", False):
         return _dry_run(cfg, configs, args)
     ex.check_output(args.out)
+    check_not_nested(args.out / cfg.name, sweep)
     options = {"resume": args.resume, "force": args.force, "quiet": args.quiet, "sweep_root": sweep}
     ex.plan(configs, args.out, **options)  # every check, before the first write
     executor = make_executor(args.executor, args.address, args.workers)
     created: list[ex.Planned] = []
     try:
         with RunLock(args.out / cfg.name) as lock:
+            refuse_links(args.out / cfg.name)  # nothing inside is followed for writing
             if lock.took_over is not None:
                 log_line(cfg.name, f"took over the lock left by process {lock.took_over}, which is gone", args.quiet)
             plans = ex.plan(configs, args.out, **options)  # again, now that no one else can write
@@ -171,6 +173,32 @@ def cmd_run(args: argparse.Namespace, sweep: bool = False) -> int:
         ids = {p.folder.relative_to(args.out.resolve()).as_posix() for p in plans}
         console(stderr=True).print(list_table([r for r in find_runs(args.out) if r.id in ids]))
     return 0
+
+
+#: files that mark a folder as one of fuzzyrl's run folders (the experiment record, a sweep's
+#: index, a finished seed's record)
+RUN_MARKERS = ("experiment.json", "sweep.json", "run.json")
+
+
+def check_not_nested(folder: Path, sweep: bool) -> None:
+    """Refuse a run folder inside another run's folder (``--out runs/exp`` with ``name =
+    "seed-0"`` would overwrite that run's files, and ``--force`` delete them), and a plain
+    run in a sweep's folder or a sweep in a plain run's."""
+    target = Path(folder).resolve()
+    for parent in target.parents:
+        marks = [m for m in RUN_MARKERS if (parent / m).exists() or (parent / m).is_symlink()]
+        if marks:
+            raise ConfigError(
+                f"{folder} is inside the run folder {parent} (it holds {marks[0]}); a run may not be written "
+                "inside another run's folder: choose another --out or name"
+            )
+    other = "experiment.json" if sweep else "sweep.json"
+    if (target / other).is_file():
+        kind = "a plain run's" if sweep else "a sweep's"
+        raise ConfigError(
+            f"{folder} is {kind} folder (it holds {other}); use `fuzzyrl {'run' if sweep else 'sweep'}` for it, "
+            "or choose another name"
+        )
 
 
 def _dry_run(cfg: Any, configs: list[Any], args: argparse.Namespace) -> int:

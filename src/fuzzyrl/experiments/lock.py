@@ -46,8 +46,12 @@ class RunLock:
         self.took_over: int | None = None
 
     def acquire(self) -> RunLock:
+        from fuzzyrl.safefs import open_nofollow, refuse_links
+
+        if self.folder.is_symlink():  # a run folder that is a link: refused, not followed
+            refuse_links(self.folder)
         self.folder.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
+        fd = open_nofollow(self.path, os.O_RDWR | os.O_CREAT)  # a planted link is refused, never truncated
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as exc:

@@ -19,12 +19,15 @@ their masked CRC-32C), each an ``Event`` protocol buffer — ``wall_time`` (1, d
 from __future__ import annotations
 
 import math
+import os
 import socket
 import struct
 import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, BinaryIO
+
+from fuzzyrl.safefs import open_nofollow
 
 __all__ = ["FOLDER", "EventWriter", "crc32c"]
 
@@ -93,7 +96,7 @@ class EventWriter:
         now = time.time()
         name = f"events.out.tfevents.{int(now):010d}.{socket.gethostname()}.{time.time_ns() % 10**9}"
         self.path = self.folder / name
-        self._file: BinaryIO = open(self.path, "wb")  # noqa: SIM115  (closed by close())
+        self._file: BinaryIO = os.fdopen(open_nofollow(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL), "wb")
         self._write(_event(0, now, file_version=b"brain.Event:2"))
         if start_step is not None:  # a resumed run: TensorBoard drops the old file's later steps
             self._write(_event(start_step, now, session_log=_field(1, 0, _varint(1))))

@@ -19,7 +19,6 @@ from __future__ import annotations
 import html
 import json
 import math
-import os
 import re
 from importlib import resources
 from pathlib import Path
@@ -89,11 +88,6 @@ def replay_html(recording: Recording, title: str | None = None) -> str:
 
 def write_replay(recording: Recording, path: str | Path, title: str | None = None) -> Path:
     """Write the page to ``path`` (under a temporary name first); returns the path."""
-    path = Path(path)
-    partial = path.with_name(f".{path.name}.partial")
-    try:
-        partial.write_text(replay_html(recording, title), encoding="utf-8")
-        os.replace(partial, path)
-    finally:
-        partial.unlink(missing_ok=True)
-    return path
+    from fuzzyrl.savefile import atomic_write_bytes
+
+    return atomic_write_bytes(path, replay_html(recording, title).encode("utf-8"))  # a fresh temporary name

@@ -22,6 +22,7 @@ from fuzzyrl.envs.soccer import render as rd
 from fuzzyrl.envs.soccer.recording import Recording
 from fuzzyrl.envs.window import optional_import
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.safefs import temporary_beside
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
 GIF_MAX_FPS = 25.0
@@ -70,7 +71,7 @@ def write_video(recording: Recording, path: str | Path, every: int | None = None
     every = default_every(recording, suffix) if every is None else v.check_int("every", every, 1, where="write_video")
     iio = optional_import("imageio.v3" if suffix == ".gif" else "imageio.v2", f"writing {suffix} files")
     fps = recording.fps / every
-    partial = path.with_name(f".{path.stem}.partial{suffix}")
+    partial = temporary_beside(path, suffix)  # a fresh name (O_EXCL): a planted link is never written through
     try:
         if suffix == ".gif":
             frames = np.stack([palette_indices(img) for img in _pictures(recording, every, show_states)])
