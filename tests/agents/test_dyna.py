@@ -126,6 +126,27 @@ def test_compiled_equals_per_step(cls, env_id, env_kw, expl, alpha) -> None:
     assert fast.rng.random() == slow.rng.random()
 
 
+@pytest.mark.parametrize("work", [1, 7, 50])
+@pytest.mark.parametrize(("cls", "env_id", "env_kw", "expl", "alpha"), CASES[:3] + CASES[-1:])
+def test_the_compiled_loop_split_into_small_calls_gives_the_same_numbers(monkeypatch, work, cls, env_id, env_kw,
+                                                                          expl, alpha) -> None:  # fmt: skip
+    """The kernel returns to Python after ``WORK_PER_CALL`` steps and planning updates (a
+    step's planning split across calls): the numbers of one long call, bit for bit."""
+    from fuzzyrl.agents import dyna_fast
+
+    def run(limit: int):
+        monkeypatch.setattr(dyna_fast, "WORK_PER_CALL", limit)
+        agent = cls(gym.make(env_id, **env_kw), alpha=alpha, exploration=expl, n_planning=6, kappa=1e-3, seed=9)
+        return agent.learn(1500, fast_path=True).learn(500, total_episodes=3, fast_path=True)
+
+    long, split = run(1 << 40), run(work)
+    for name in ("q_table", "visits", "model_next", "last_tried", "planning_pairs", "model_counters"):
+        assert np.array_equal(getattr(long, name), getattr(split, name)), name
+    assert long.episode_lengths == split.episode_lengths and long.num_timesteps == split.num_timesteps
+    assert _without_lastaction(env_state(long.env)) == _without_lastaction(env_state(split.env))
+    assert long.rng.random() == split.rng.random()
+
+
 def test_compiled_path_is_taken_on_the_changing_mazes() -> None:
     agent = DynaQPlus(BlockingMaze(), seed=0)
     assert agent._fast_refusal(agent._compiled_world(), None) is None

@@ -120,3 +120,35 @@ def test_the_config_limit_and_the_load_limit_are_one_number():
         check_table_size(World(n // 4 + 1, 4), "w")
     with pytest.raises(SaveFileError):
         Loaded("ckpt").cells("the Q-table", n // 4 + 1, 4)
+
+
+def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_config, tmp_path):
+    """2 real steps of 2·10⁷ planning updates each (seconds apiece here), a checkpoint after
+    each: SIGINT right after the first checkpoint stops the run at once (before, the compiled
+    planning loop held the signal until the step's planning was done), and --resume finishes."""
+    import json
+    import signal
+    import time
+
+    text = DYNA.format(n=2 * 10**7, budget="steps = 2\ncheckpoint_every = 1")
+    path, out = write_config(text), tmp_path / "runs"
+    args = [sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(path), "--out", str(out), "--workers", "1"]
+    proc = subprocess.Popen([*args, "--quiet"], stderr=subprocess.PIPE, text=True, env=cli_env())
+    ckpts = out / "dyna" / "seed-0" / "checkpoints"
+    deadline = time.monotonic() + 240
+    while not any(ckpts.glob("ckpt-*")) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.communicate()
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    assert proc.stderr is not None
+    line = proc.stderr.readline()  # --quiet: the only line is the interruption's
+    took = time.monotonic() - sent
+    proc.communicate(timeout=60)  # the interpreter's own shutdown (Numba loaded) takes a second or so more
+    assert proc.returncode == 130 and "interrupted; continue with --resume" in line, line
+    assert took < 1.0, f"the run stopped {took:.2f} s after SIGINT"
+    resumed = subprocess.run([*args, "--resume"], capture_output=True, text=True, env=cli_env(), timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resumed from the checkpoint at step 1" in resumed.stderr
+    summary = json.loads((out / "dyna" / "seed-0" / "summary.json").read_text())
+    assert summary["timesteps"] == 2

@@ -181,16 +181,21 @@ class DynaQ(QLearning):
         clock = np.array([world.layout, world.total_steps] if changing else [0, 0], dtype=np.int64)
         loop, ep_ret, out_r, out_l, max_steps = self._fast_buffers(n_steps, max_episodes, limit)
         alpha_kind = 1 if isinstance(self.alpha, VisitCountStepSize) else 0
-        n_done = dyna_fast.run_dyna(
-            n_steps, self.q_table, self.visits,
-            self.model_next, self.model_reward, self.model_terminal, self.last_tried, self.planning_pairs,
-            self.model_counters,
-            w.n_out, w.next_state, w.cum_prob, w.reward, w.terminal, w.init_states, w.init_cum,
-            w.change_steps, w.walled, clock,
-            self.exploration.code, self.exploration.params(), alpha_kind, self.alpha.params(), self.gamma,
-            self.n_planning, self.kappa, self.plan_untried, max_steps,
-            loop, ep_ret, world.np_random, self.rng, out_r, out_l, max_episodes,
-        )  # fmt: skip
+        chunk = np.zeros(4, dtype=np.int64)
+        expl_params, alpha_params = self.exploration.params(), self.alpha.params()
+        done = False
+        while not done:  # bounded work per call: back in Python (signals handled) every ~10⁶ updates
+            done = dyna_fast.run_dyna(
+                n_steps, self.q_table, self.visits,
+                self.model_next, self.model_reward, self.model_terminal, self.last_tried, self.planning_pairs,
+                self.model_counters,
+                w.n_out, w.next_state, w.cum_prob, w.reward, w.terminal, w.init_states, w.init_cum,
+                w.change_steps, w.walled, clock,
+                self.exploration.code, expl_params, alpha_kind, alpha_params, self.gamma,
+                self.n_planning, self.kappa, self.plan_untried, max_steps,
+                loop, ep_ret, world.np_random, self.rng, out_r, out_l, max_episodes, chunk, dyna_fast.WORK_PER_CALL,
+            )  # fmt: skip
+        n_done = int(chunk[dyna_fast.CH_EPISODES])
         if changing:
             if int(clock[dyna_fast.CL_LAYOUT]) != world.layout:
                 world.set_layout(int(clock[dyna_fast.CL_LAYOUT]))

@@ -146,6 +146,15 @@ def plan(q: Any, visits: Any, model_next: Any, model_reward: Any, model_terminal
         _q_update(q, visits, s, a, r, model_next[s, a], model_terminal[s, a], alpha_kind, alpha_params, gamma, t)
 
 
+#: Indices of the chunk vector of :func:`run_dyna`: real steps done, episodes ended, planning
+#: updates still owed to the last real step, and that step's counter.
+CH_STEPS, CH_EPISODES, CH_PLAN_LEFT, CH_PLAN_T = 0, 1, 2, 3
+#: the most work (real steps plus planning updates) one call of :func:`run_dyna` does before
+#: it returns to Python: ~10⁶ updates take tens of milliseconds, so Ctrl-C (SIGINT) and the
+#: like are handled within a second even when ``n_planning`` is 10⁹.
+WORK_PER_CALL = 1 << 20
+
+
 @njit(cache=True, nogil=True)
 def run_dyna(
     n_steps: int, q: Any, visits: Any,
@@ -155,20 +164,46 @@ def run_dyna(
     expl: int, expl_params: Any, alpha_kind: int, alpha_params: Any, gamma: float,
     n_planning: int, kappa: float, plan_untried: bool, max_episode_steps: int,
     loop: Any, ep_return: Any, env_rng: Any, agent_rng: Any, out_returns: Any, out_lengths: Any, max_episodes: int,
-) -> int:  # fmt: skip
-    """Run ``n_steps`` real steps (or until ``max_episodes`` episodes end; ``-1``: no limit);
-    returns how many episodes ended.  ``loop``/``ep_return`` are the tabular kernel's,
-    ``counters`` the model's (``CT_*``), ``clock`` the world's (``CL_*``)."""
+    chunk: Any, work_limit: int,
+) -> bool:  # fmt: skip
+    """Run ``n_steps`` real steps (or until ``max_episodes`` episodes end; ``-1``: no limit),
+    at most ``work_limit`` real steps and planning updates per call: call it again with the
+    same ``chunk`` (``CH_*``, zeros at the start) until it returns ``True`` (done).  A step's
+    planning may be split across calls; the numbers are those of one long call.
+    ``loop``/``ep_return`` are the tabular kernel's, ``counters`` the model's (``CT_*``),
+    ``clock`` the world's (``CL_*``); episodes are written to ``out_*`` from ``chunk[CH_EPISODES]``.
+
+    Per real step: the choice, the outcome, the Q-learning update and the model's record;
+    then its ``n_planning`` updates, after the episode's end is handled (the two touch
+    different generators and arrays, so the order is the per-step path's in effect)."""
     s = loop[ST_STATE]
     ep_len = loop[ST_EP_LEN]
     t = loop[ST_T]
     lay = clock[CL_LAYOUT]
     total = clock[CL_TOTAL]
     n_layouts = n_out.shape[0]
-    n_done = 0
+    steps = chunk[CH_STEPS]
+    n_done = chunk[CH_EPISODES]
+    left = chunk[CH_PLAN_LEFT]
+    plan_t = chunk[CH_PLAN_T]
+    n_done_before = n_done
     ret = ep_return[0]
-    for _ in range(n_steps):
-        if n_done == max_episodes:
+    work = 0
+    finished = False
+    while True:
+        if left > 0:
+            k = min(left, work_limit - work)
+            if k > 0:
+                plan(q, visits, model_next, model_reward, model_terminal, last_tried, pairs, counters, k, kappa,
+                     alpha_kind, alpha_params, gamma, plan_t, agent_rng)  # fmt: skip
+                left -= k
+                work += k
+            if left > 0:
+                break
+        if steps >= n_steps or n_done == max_episodes:
+            finished = True
+            break
+        if work >= work_limit:
             break
         a = _select(q, s, expl, expl_params, t, agent_rng)
         k = _draw_outcome(cum_prob[lay], s, a, n_out[lay, s, a], env_rng)
@@ -182,8 +217,10 @@ def run_dyna(
         trunc = max_episode_steps > 0 and ep_len >= max_episode_steps
         _q_update(q, visits, s, a, r, s2, term, alpha_kind, alpha_params, gamma, t)
         record(model_next, model_reward, model_terminal, last_tried, pairs, counters, s, a, r, s2, term, plan_untried)
-        plan(q, visits, model_next, model_reward, model_terminal, last_tried, pairs, counters, n_planning, kappa,
-             alpha_kind, alpha_params, gamma, t, agent_rng)  # fmt: skip
+        left = n_planning
+        plan_t = t
+        steps += 1
+        work += 1
         t += 1
         ret += r
         if term or trunc:
@@ -199,8 +236,12 @@ def run_dyna(
     loop[ST_PENDING] = -1
     loop[ST_EP_LEN] = ep_len
     loop[ST_T] = t
-    loop[ST_N_EP] += n_done
+    loop[ST_N_EP] += n_done - n_done_before
     ep_return[0] = ret
     clock[CL_LAYOUT] = lay
     clock[CL_TOTAL] = total
-    return n_done
+    chunk[CH_STEPS] = steps
+    chunk[CH_EPISODES] = n_done
+    chunk[CH_PLAN_LEFT] = left
+    chunk[CH_PLAN_T] = plan_t
+    return finished
