@@ -182,3 +182,19 @@ def test_parse_config_refuses_deep_data_given_directly():
         node = node[0]
     with pytest.raises(ConfigError, match="nested deeper"):
         parse_config(data)
+
+
+@pytest.mark.parametrize(
+    "agent,value,match",
+    [
+        ("larc", 'bias = "false"', "'agent.bias' = 'false' is not a boolean"),
+        ("dyna_q", 'plan_untried = "no"', "'agent.plan_untried' = 'no' is not a boolean"),
+        ("dyna_q", "n_planning = 2.5", "'agent.n_planning' = 2.5 is not an integer"),
+        ("q_learning", 'gamma = "0.9"', "'agent.gamma' = '0.9' is not a number"),
+    ],
+)
+def test_agent_values_are_typed_by_the_constructor(write_config, agent, value, match):
+    env = "fuzzyrl/AssociativeBandit-v0" if agent == "larc" else "fuzzyrl/BlockingMaze-v0"
+    text = f'name = "a"\nseeds = [0]\n[env]\nid = "{env}"\n[agent]\nname = "{agent}"\n{value}\n[budget]\nsteps = 100\n'
+    with pytest.raises(ConfigError, match=match):
+        load_config(write_config(text))

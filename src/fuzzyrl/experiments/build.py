@@ -195,11 +195,15 @@ def _check_reward(cfg: ExperimentConfig, where: str) -> None:
         env = build_env(cfg)
     except FuzzyRLError as exc:
         raise ConfigError(f"{where}: [reward]: {exc}") from None
+    except Exception as exc:  # still one line
+        raise ConfigError(f"{where}: [reward]: {type(exc).__name__}: {exc}") from None
     try:
         env.action_space.seed(0)
         env.reset(seed=0)
         env.step(env.action_space.sample())
     except FuzzyRLError as exc:
         raise ConfigError(f"{where}: [reward] at the first step: {exc}") from None
+    except Exception as exc:  # still one line
+        raise ConfigError(f"{where}: [reward] at the first step: {type(exc).__name__}: {exc}") from None
     finally:
         env.close()

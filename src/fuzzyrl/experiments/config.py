@@ -540,9 +540,7 @@ def check_env_kwargs(chk: _Checker, env_id: str, kwargs: Mapping[str, Any]) -> N
             )
         expected = params[key]
         if expected is not None and not _accepts(expected, value):
-            names = " or ".join({bool: "a boolean (true/false)", int: "an integer", float: "a number",
-                                 str: "a string"}[t] for t in expected)  # fmt: skip
-            raise chk.fail(f"'env.kwargs.{key}' = {value!r} is not {names}")
+            raise chk.fail(f"'env.kwargs.{key}' = {value!r} is not {_type_names(expected)}")
 
 
 def agent_keys(agent_name: str) -> tuple[str, ...]:
@@ -556,6 +554,32 @@ def agent_keys(agent_name: str) -> tuple[str, ...]:
     return ("name", *params)
 
 
+def _check_agent_types(chk: _Checker, name: str, t: Mapping[str, Any]) -> None:
+    """Each [agent] value against the learner constructor's annotation when it names only
+    booleans, integers, numbers or strings (``bias = "false"`` is not a boolean)."""
+    import typing
+
+    from fuzzyrl.agents.registry import agent_class
+
+    cls: Any = agent_class(name)
+    try:
+        hints = typing.get_type_hints(cls.__init__)
+    except Exception:  # unresolvable annotations: the constructor's own checks remain
+        return
+    params = inspect.signature(cls).parameters
+    for key, value in t.items():
+        if key == "name" or key not in params:
+            continue
+        expected = _expected_types(hints.get(key), inspect.Parameter.empty)
+        if expected is not None and not _accepts(expected, value):
+            raise chk.fail(f"'agent.{key}' = {value!r} is not {_type_names(expected)}")
+
+
+def _type_names(expected: tuple[type, ...]) -> str:
+    names = {bool: "a boolean (true/false)", int: "an integer", float: "a number", str: "a string"}
+    return " or ".join(names[t] for t in expected)
+
+
 def _agent(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
     import fuzzyrl.agents  # noqa: F401  (registers the agents)
     from fuzzyrl.agents.registry import AGENTS
@@ -566,6 +590,7 @@ def _agent(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
         )
     name = chk.string("agent.name", t["name"], tuple(sorted(AGENTS)))
     chk.keys(t, agent_keys(name), "agent.")
+    _check_agent_types(chk, name, t)
     out = dict(t)
     system = out.get("system")
     if isinstance(system, str) and system.endswith(".fcl"):  # a rule base file, relative to the config

@@ -132,3 +132,15 @@ def test_a_cache_compiled_from_other_sources_is_dropped(tmp_path, monkeypatch) -
     assert not numba_cache.drop_stale_cache(tmp_path)  # same sources: kept
     (tmp_path / "physics.py").write_text("# changed\n")
     assert numba_cache.drop_stale_cache(tmp_path) and not list(cache.glob("*.nbi"))
+
+
+@pytest.mark.parametrize("per_call", [1, 997])
+def test_matches_split_into_short_compiled_calls_give_the_same_counts(monkeypatch, per_call: int) -> None:
+    """A compiled call plays at most TICKS_PER_CALL ticks per match (so Ctrl-C is handled within a
+    second); the counts are those of one long call."""
+    from fuzzyrl.envs.soccer import compiled
+
+    ticks = 3_000 if per_call == 1 else 12_000
+    whole = simulate(ticks, seed=4), simulate_batch(ticks, [1, 2], home="random")
+    monkeypatch.setattr(compiled, "TICKS_PER_CALL", per_call)
+    assert (simulate(ticks, seed=4), simulate_batch(ticks, [1, 2], home="random")) == whole

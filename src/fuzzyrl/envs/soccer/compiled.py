@@ -31,6 +31,9 @@ from fuzzyrl.envs.soccer.geometry import Pitch
 from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.errors import ConfigError
 
+#: the most ticks one compiled call plays per match before it returns to Python, so Ctrl-C
+#: stops a long headless match within a second
+TICKS_PER_CALL = 1 << 16
 _TEAM_VIEWS = {"controlling": lay.T_CONTROLLING, "supporting": lay.T_SUPPORTING, "receiver": lay.T_RECEIVER,
                "closest": lay.T_CLOSEST, "team_state": lay.T_STATE, "score": lay.T_SCORE,
                "spot_next_tick": lay.T_SPOT_NEXT}  # fmt: skip
@@ -187,8 +190,8 @@ class CompiledMatch:
         """Run ``ticks`` ticks (no external handlers); return the scorers of the goals."""
         goals: list[int] = []
         left = int(ticks)
-        while left > 0:
-            n, scored = self.run_until(left)
+        while left > 0:  # at most TICKS_PER_CALL a call: back in Python (signals handled) often
+            n, scored = self.run_until(min(left, TICKS_PER_CALL))
             left -= n
             if scored >= 0:
                 goals.append(scored)
@@ -348,5 +351,8 @@ def simulate_batch(ticks: int, seeds: Sequence[int], home: Any = "default", away
         states.append(m.S)
     with warnings.catch_warnings():  # prange's index is unsigned; the typed list takes a signed one
         warnings.simplefilter("ignore", NumbaTypeSafetyWarning)
-        _run_batch(states, int(ticks))
+        left = int(ticks)
+        while left > 0:  # at most TICKS_PER_CALL per match a call (the numbers of one long call)
+            _run_batch(states, min(left, TICKS_PER_CALL))
+            left -= min(left, TICKS_PER_CALL)
     return [m.counts() for m in matches]
