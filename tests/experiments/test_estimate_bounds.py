@@ -152,3 +152,11 @@ def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_c
     assert "resumed from the checkpoint at step 1" in resumed.stderr
     summary = json.loads((out / "dyna" / "seed-0" / "summary.json").read_text())
     assert summary["timesteps"] == 2
+
+
+def test_value_iteration_sweeps_of_a_model_count_as_planning(write_config):
+    text = BIG.format(s=300, a=5).replace('"q_learning"', '"multiple_models"').replace("steps = 100", "steps = 1000")
+    with pytest.raises(ConfigError, match=r"4,500,000,000 planning updates"):
+        load_config(write_config(text))  # 10 sweeps × 300 × 5 × 300 per step × 1000 steps
+    small = load_config(write_config(BIG.format(s=11, a=5).replace('"q_learning"', '"multiple_models"')))
+    assert small.estimate.planning == 10 * 11 * 5 * 11 * 100

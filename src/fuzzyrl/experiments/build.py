@@ -124,6 +124,7 @@ def check_buildable(cfg: ExperimentConfig) -> int:
         raise ConfigError(
             f"{where}: env = {cfg.env!r} cannot be built: {type(exc).__name__}: {exc}"
         ) from None
+    cfg.spaces = (space_cells(env.observation_space), space_cells(env.action_space))
     try:
         check_world(cfg, env, where)
         size = _agent_size(cfg, env, where)

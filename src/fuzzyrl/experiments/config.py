@@ -190,6 +190,9 @@ class ExperimentConfig:
     source: str = ""
     #: what running it costs (set when the file is read; not part of :meth:`to_dict`)
     estimate: Estimate | None = field(default=None, compare=False)
+    #: the number of observation and action values of the world (``None``: continuous), set
+    #: when the config is checked (for the estimate; not part of :meth:`to_dict`)
+    spaces: tuple[int | None, int | None] = field(default=(None, None), compare=False, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved config as JSON-ready data (what ``experiment.json`` records)."""

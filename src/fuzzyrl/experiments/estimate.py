@@ -59,6 +59,8 @@ class Estimate:
     planning: int = 0
     #: why ``steps`` is ``None`` (the config key and the env that leave it unbounded)
     unbounded: str = ""
+    #: whether the planning is value-iteration sweeps of a model (else Dyna's updates)
+    sweeps: bool = False
 
     @property
     def work(self) -> int | None:
@@ -129,18 +131,30 @@ def eval_steps(cfg: Any, per_run: int) -> int:
     return n_evals * int(cfg.eval["episodes"]) * (cap if env_cap is None else min(cap, env_cap))
 
 
-def planning_updates(cfg: Any, per_run: int) -> int:
-    """One run's planning updates: the learner's ``n_planning`` (its default when the config
-    leaves it out) × its real steps; 0 for learners that do not plan."""
-    n = cfg.agent.get("n_planning")
+def _agent_value(cfg: Any, key: str) -> int | None:
+    """``[agent] key``, or the learner's default for it (``None``: it has no such parameter)."""
+    n = cfg.agent.get(key)
     if n is None:
         import inspect
 
         from fuzzyrl.agents.registry import agent_class
 
-        par = inspect.signature(agent_class(cfg.agent["name"])).parameters.get("n_planning")
+        par = inspect.signature(agent_class(cfg.agent["name"])).parameters.get(key)
         n = None if par is None else par.default
-    return 0 if not isinstance(n, int) or isinstance(n, bool) else n * per_run
+    return None if not isinstance(n, int) or isinstance(n, bool) else n
+
+
+def planning_updates(cfg: Any, per_run: int) -> int:
+    """One run's planning updates: Dyna's ``n_planning`` × its real steps, and for learners
+    that plan by value-iteration sweeps of a table model (``planning_sweeps``, the multiple
+    models) sweeps × S × A × S backup terms per step; 0 for learners that do not plan."""
+    n = _agent_value(cfg, "n_planning")
+    total = 0 if n is None else n * per_run
+    sweeps = _agent_value(cfg, "planning_sweeps")
+    n_s, n_a = getattr(cfg, "spaces", (None, None))
+    if sweeps is not None and n_s is not None and n_a is not None:
+        total += sweeps * n_s * n_a * n_s * per_run
+    return total
 
 
 def agent_bytes(agent: Any) -> int:
@@ -175,7 +189,8 @@ def estimate(configs: list[Any], agent_size: int) -> Estimate:
         rows = math.ceil(per_run / every) + 1
         steps += n * per_run
         disk += n * (RUN_OVERHEAD + 4 * agent_size + EPISODE_BYTES * episodes + ROW_BYTES * rows)
-    return Estimate(runs, None if unbounded else steps, disk, evals, planning, unbounded)
+    sweeps = any(_agent_value(c, "planning_sweeps") is not None for c in configs)
+    return Estimate(runs, None if unbounded else steps, disk, evals, planning, unbounded, sweeps)
 
 
 def check_estimate(est: Estimate, limits: WorkLimits | None, where: str) -> None:
@@ -192,7 +207,8 @@ def check_estimate(est: Estimate, limits: WorkLimits | None, where: str) -> None
         if est.eval_steps:
             parts.append(f"{est.eval_steps:,} evaluation steps (evaluations × eval.episodes × eval.max_steps)")
         if est.planning:
-            parts.append(f"{est.planning:,} planning updates (agent.n_planning × steps)")
+            how = "agent.planning_sweeps × S × A × S per step" if est.sweeps else "agent.n_planning × steps"
+            parts.append(f"{est.planning:,} planning updates ({how})")
         raise ConfigError(
             f"{where}: the config makes {est.work:,} steps of work over {est.runs:,} run(s): {' + '.join(parts)}, "
             f"over the limit of {limits.steps:,}; pass --yes to start them anyway"
