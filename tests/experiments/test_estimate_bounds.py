@@ -4,6 +4,7 @@ before a learner allocates it, against the same limit its checkpoints are read b
 
 from __future__ import annotations
 
+import os
 import resource
 import subprocess
 import sys
@@ -160,3 +161,45 @@ def test_value_iteration_sweeps_of_a_model_count_as_planning(write_config):
         load_config(write_config(text))  # 10 sweeps × 300 × 5 × 300 per step × 1000 steps
     small = load_config(write_config(BIG.format(s=11, a=5).replace('"q_learning"', '"multiple_models"')))
     assert small.estimate.planning == 10 * 11 * 5 * 11 * 100
+
+
+def _state(pid: int) -> str | None:
+    """A process's state letter (``None``: gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return None
+
+
+def test_pool_workers_stop_soon_after_their_driver_dies(write_config, tmp_path):
+    """SIGTERM to a 2-worker sweep's driver while both workers are deep in compiled planning
+    (2·10⁸ updates a step): the workers are gone within seconds, not after their step."""
+    import signal
+    import time
+
+    text = DYNA.format(n=2 * 10**8, budget="steps = 2\ncheckpoint_every = 1")
+    text += '[sweep]\n"agent.kappa" = [0.0, 0.001]\n'
+    args = [sys.executable, "-m", "fuzzyrl.experiments.cli", "sweep", str(write_config(text)), "--out",
+            str(tmp_path / "runs"), "--workers", "2"]  # fmt: skip
+    proc = subprocess.Popen(args, stderr=subprocess.PIPE, text=True, env=cli_env())
+    children = f"/proc/{proc.pid}/task/{proc.pid}/children"
+    assert proc.stderr is not None
+    started = 0
+    while started < 2:  # both runs started: each worker's "started" line
+        line = proc.stderr.readline()
+        assert line, "the sweep ended before both runs started"
+        started += line.rstrip().endswith("] started")
+    time.sleep(1.5)  # inside the compiled planning loop now
+    with open(children) as fh:
+        workers = [int(p) for p in fh.read().split()]
+    assert workers and proc.poll() is None
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=30)
+    stop = time.monotonic() + 5
+    while time.monotonic() < stop and any(_state(w) not in (None, "Z") for w in workers):
+        time.sleep(0.05)
+    alive = [w for w in workers if _state(w) not in (None, "Z")]
+    for w in alive:  # leave nothing behind, whatever the outcome (only the processes this test started)
+        os.kill(w, signal.SIGKILL)
+    assert not alive, f"workers {alive} outlived their driver by 5 s"

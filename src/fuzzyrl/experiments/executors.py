@@ -22,6 +22,8 @@ import multiprocessing as mp
 import os
 import queue
 import socket
+import threading
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -50,9 +52,21 @@ class Executor(Protocol):
 _SINK: Any = None  # a worker process's progress queue, set by the pool's initializer
 
 
-def _init_worker(q: Any) -> None:
+def _init_worker(q: Any, parent: int | None = None) -> None:
     global _SINK
     _SINK = q
+    if parent is not None:
+        threading.Thread(target=_watch_parent, args=(parent,), name="fuzzyrl-watch-driver", daemon=True).start()
+
+
+def _watch_parent(parent: int) -> None:
+    """Stop this worker within a quarter second of its driver's death (``kill -9``, SIGTERM),
+    even inside a long compiled loop (the loops release the GIL or return to Python often):
+    the run's last checkpoint is on disk for ``--resume``."""
+    while True:
+        time.sleep(0.25)
+        if os.getppid() != parent:
+            os._exit(1)
 
 
 def _report(run_id: str, steps: int) -> None:
@@ -102,7 +116,7 @@ class LocalExecutor:
         n = min(self.workers, len(tasks))
         pool_args: dict[str, Any] = {"mp_context": ctx, "initializer": _init_worker}
         results: list[dict[str, Any] | None] = [None] * len(mine)
-        with cf.ProcessPoolExecutor(n, initargs=(q,), **pool_args) as pool:
+        with cf.ProcessPoolExecutor(n, initargs=(q, os.getpid()), **pool_args) as pool:
             index: dict[cf.Future[dict[str, Any]], int] = {}
             todo = iter(enumerate(mine))
 
