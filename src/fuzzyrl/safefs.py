@@ -1,8 +1,9 @@
 """Writing output files without following links or sharing names by accident.
 
 Every file fuzzyrl writes goes through here or through
-:func:`fuzzyrl.savefile.atomic_write_bytes` (a new temporary file with a random name,
-``O_CREAT | O_EXCL``, renamed over the target: a link at the target is replaced, never
+:func:`fuzzyrl.savefile.atomic_write_bytes` (what ``fuzzyrl.experiments.store``'s writers,
+agents' ``save`` and the reports use: a new temporary file with a random name,
+``O_CREAT | O_EXCL``, renamed over the target, so a link at the target is replaced, never
 written through):
 
 * :func:`open_nofollow` opens a file for writing (a lock, an append-only log, an event file)
@@ -76,12 +77,3 @@ def refuse_links(folder: str | Path) -> None:
             if p.is_symlink():
                 raise _link_error(p)
 
-
-def write_atomic(path: str | Path, data: bytes) -> Path:
-    """:func:`fuzzyrl.savefile.atomic_write_bytes` into a folder that is not a link."""
-    from fuzzyrl.savefile import atomic_write_bytes
-
-    p = Path(path)
-    if p.parent.is_symlink():
-        raise _link_error(p.parent)
-    return atomic_write_bytes(p, data)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.safefs import write_atomic as atomic_write_bytes
+from fuzzyrl.savefile import atomic_write_bytes
 
 
 def _jsonable(obj: Any) -> Any:
