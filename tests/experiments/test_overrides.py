@@ -7,9 +7,11 @@ from __future__ import annotations
 import tomllib
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.experiments.config import load_config, parse_config
+from fuzzyrl.experiments.config import _toml_value, apply_overrides, load_config, parse_config
 
 from .conftest import config_text, run_cli
 
@@ -71,3 +73,28 @@ def test_dry_run_refuses_what_a_run_refuses(write_config, tmp_path):
     proc = run_cli("run", str(write_config(config_text())), "--out", str(tmp_path / "r"), "--dry-run",
                    "--set", "budget.steps=2000000000")  # fmt: skip
     assert proc.returncode == 2 and "over the limit" in proc.stderr and not (tmp_path / "r").exists()
+
+
+_SCALARS = st.one_of(st.booleans(), st.integers(-(2**63), 2**63 - 1), st.floats(allow_nan=False),
+                     st.text(max_size=20))  # fmt: skip
+_VALUES = st.recursive(_SCALARS, lambda kids: st.lists(kids, max_size=3)
+                       | st.dictionaries(st.text(min_size=1, max_size=8), kids, max_size=3), max_leaves=8)  # fmt: skip
+
+
+@settings(max_examples=300, deadline=None)
+@given(_VALUES)
+def test_a_value_written_as_toml_comes_back_from_set(value):
+    """What --dry-run prints for a value, given to --set, is that value."""
+    data: dict = {}
+    apply_overrides(data, [f"agent.x={_toml_value(value)}"], "f")
+    assert data == {"agent": {"x": value}}
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.text(max_size=40), st.text(max_size=40))
+def test_any_override_text_is_applied_or_one_config_error(key, text):
+    data = tomllib.loads(config_text())
+    try:
+        apply_overrides(data, [f"{key}={text}"], "f")
+    except ConfigError as exc:
+        assert "\n" not in str(exc).strip() or "\n" in key + text
