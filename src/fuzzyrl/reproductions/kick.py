@@ -53,7 +53,15 @@ from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.fuzzy import load_builtin
 from fuzzyrl.policies import TablePolicy
 from fuzzyrl.reproductions import verdicts
-from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
+from fuzzyrl.reproductions.base import (
+    Comparison,
+    ComparisonKind,
+    Findings,
+    ReproContext,
+    reproduction,
+    seeds_for,
+    stack_curves,
+)
 from fuzzyrl.reproductions.intervals import Interval, fmt_ci, mean_ci
 from fuzzyrl.rewards import FuzzyReward, FuzzyRewardWrapper
 
@@ -283,7 +291,9 @@ def _ci(m: dict[str, Any], key: str) -> Interval:
     return float(lo_mid_hi[0]), float(lo_mid_hi[1]), float(lo_mid_hi[2])
 
 
-def _auc_row(m: dict[str, Any], a: str, b: str, quantity: str, kind: str = "claim", note: str = "") -> Comparison:
+def _auc_row(
+    m: dict[str, Any], a: str, b: str, quantity: str, kind: ComparisonKind = "claim", note: str = ""
+) -> Comparison:
     ia, ib = _ci(m, f"kick_auc_{a}"), _ci(m, f"kick_auc_{b}")
     return Comparison(quantity, "faster", f"area under the greedy-success curve {fmt_ci(ia)} vs {fmt_ci(ib)}",
                       verdict=verdicts.direction(m[f"kick_auc_{a}_per_seed"], m[f"kick_auc_{b}_per_seed"]),

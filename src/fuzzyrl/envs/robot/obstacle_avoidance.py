@@ -151,7 +151,7 @@ class GoalSeekingBlend(gym.ActionWrapper[Any, Any, Any]):
         self.full_control_collisions = 0
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
-        before = int(self.env.unwrapped.collisions)
+        before = int(self.env.unwrapped.collisions)  # type: ignore[attr-defined]  # a robot world's contact events
         obs, r, term, trunc, info = self.env.step(self.action(action))
         if int(info["collisions"]) > before and self.last_share >= 1.0:
             self.full_control_collisions += 1
