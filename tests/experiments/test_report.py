@@ -11,13 +11,13 @@ from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.experiments.report import write_report, write_results_md
 
 
-def _result(name: str, source: str, agrees: bool | None, figures: list[str]) -> dict:
+def _result(name: str, study: str, agrees: bool | None, figures: list[str]) -> dict:
     return {
         "sarsa_return": -17.5,
         "reproduction": {
             "name": name,
             "title": f"Title of {name}",
-            "source": source,
+            "study": study,
             "reference": "Fig. 3",
             "budget": "quick",
             "fuzzyrl_version": "0.1.0",
@@ -54,16 +54,16 @@ def test_report_groups_by_source_and_links_figures(tmp_path: Path):
     runs = tmp_path / "runs"
     plot_curves({"x": np.ones((2, 5))}, runs / "cliff" / "curve.png")
     results = [
-        _result("cliff", "003_671f52cc3fd43305.txt", True, ["curve.png"]),
-        _result("grid", "003_671f52cc3fd43305.txt", False, []),
-        _result("maze", "002_257867201668073c.txt", None, []),
+        _result("cliff", "costello2007", True, ["curve.png"]),
+        _result("grid", "costello2007", False, []),
+        _result("maze", "rl_survey", None, []),
     ]
     index = write_report(results, runs)
     assert index == runs / "report" / "index.html"
     text = index.read_text()
     parser = _Collect()
     parser.feed(text)
-    assert parser.h2 == 2  # two source documents
+    assert parser.h2 == 2  # two studies
     assert parser.imgs == ["../cliff/curve.png"]
     assert (index.parent / parser.imgs[0]).resolve().is_file()
     assert "Costello" in text and "1 agree, 1 disagree, 0 inconclusive, 1 without a verdict" in text

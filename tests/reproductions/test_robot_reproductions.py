@@ -25,7 +25,7 @@ from fuzzyrl.studies import get_study
 def test_registered() -> None:
     for name in ("robot_table1", "robot_fql_goal", "robot_wall_following", "robot_obstacle_avoidance"):
         assert REPRODUCTIONS[name].study == "cherroun2012"
-    assert get_study("cherroun2012").file == "001_cb19c0bb2a8fe72a.txt"
+    assert get_study("cherroun2012").cite == "Cherroun & Boumehraz 2012"
 
 
 def test_table1_run_and_its_criteria() -> None:

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from fuzzyrl.experiments import store
-from fuzzyrl.studies import STUDIES, study_of_file
+from fuzzyrl.studies import STUDIES
 
 _RESERVED = ("reproduction", "paper_vs_fuzzyrl")
 
@@ -29,14 +29,9 @@ def _meta(result: dict[str, Any]) -> dict[str, Any]:
 
 
 def study_key(result: dict[str, Any]) -> str:
-    """The study a results.json belongs to: its ``"study"`` key, or for results written before
-    studies had keys the study whose document its ``"source"`` names."""
-    meta = _meta(result)
-    key = meta.get("study")
-    if isinstance(key, str) and key in STUDIES:
-        return key
-    found = study_of_file(str(meta.get("source", "")))
-    return found.key if found is not None else str(key or meta.get("source") or "unknown study")
+    """The study a results.json belongs to: its ``"study"`` key."""
+    key = _meta(result).get("study")
+    return key if isinstance(key, str) and key else "unknown study"
 
 
 def study_heading(key: str) -> str:

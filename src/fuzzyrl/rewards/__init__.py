@@ -1,4 +1,5 @@
-"""Reinforcement functions (SPEC §1: the agent's R), including the fuzzy reward function."""
+"""Reinforcement functions (the agent's R in the survey's agent architecture), including the fuzzy
+reward function (Zhai et al. 2009)."""
 
 from __future__ import annotations
 
