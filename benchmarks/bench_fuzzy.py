@@ -7,9 +7,11 @@ y THEN r IS ...``; center average / Takagi–Sugeno with constant conclusions 0,
 * pyfuzzylite 8's array path (``engine.process()`` on arrays of inputs), the same system
   (``Constant`` conclusions, ``AlgebraicProduct``, ``WeightedAverage``);
 * a hand-written NumPy batch of the same formula;
-* fuzzyrl: ``compile_system(s).evaluate(X)`` (the kernel specialised on the rule table, all
-  cores), and ``infer(s, {...})`` on a fresh definition (the interpreter kernel);
+* fuzzyrl through the plain call ``infer(s, {"a": xs, "b": ys})`` (fast by default: the kernel
+  specialised on the rule table once a system has been used), ``compile_system(s).evaluate(X)``
+  (the same kernel, ``(n, 2)`` in), and ``compile_system(s).reference(...)`` (the interpreter);
 * single calls, Python floats in and a dict out: ``infer(s, {"a": x, "b": y})``;
+* the first-call latency in fresh processes, with an empty and a warm kernel cache;
 * Mamdani (min AND, min implication, max aggregation, centroid) against pyfuzzylite's
   Mamdani with ``Centroid`` at the same resolution (201 points).
 
@@ -99,11 +101,19 @@ def best_rate(fn: Callable[[], object], n: int, repeats: int) -> float:
     return best
 
 
-def single_rate(system: Any, xs: list[list[float]]) -> float:
+def single_rate(call: Callable[[dict[str, float]], object], xs: list[list[float]]) -> float:
     def run() -> None:
         for a, b in xs:
-            infer(system, {"a": a, "b": b})
+            call({"a": a, "b": b})
     return best_rate(run, len(xs), 5)  # best of 5, as the batch rows: the machine is shared
+
+
+PLAIN = "fuzzyrl CA, infer(system, batch): plain call"
+PLAIN_ONE = "fuzzyrl CA, infer(system, one point): plain call"
+PLAIN_MAM = "fuzzyrl Mamdani, infer(system, batch): plain call"
+NUMPY = "hand-written NumPy CA (batch)"
+FL_TS = "pyfuzzylite TS, array path (batch)"
+FL_MAM = "pyfuzzylite Mamdani centroid, array path (batch)"
 
 
 def tables(quick: bool = False, runs: int = 3) -> list[Table]:
@@ -112,14 +122,16 @@ def tables(quick: bool = False, runs: int = 3) -> list[Table]:
     X = rng.uniform(0, 1, (n, 2))  # noqa: N806
     xs = rng.uniform(0, 1, (5_000 if quick else 50_000, 2)).tolist()
     ca, mam = fuzzyrl_systems()
-    fresh_ca, fresh_mam = fuzzyrl_systems()  # equal definitions, never specialised: the interpreter
+    ref_ca, ref_mam = (compile_system(s) for s in fuzzyrl_systems())  # equal definitions, the interpreter
     comp, comp_mam = compile_system(ca), compile_system(mam)
+    cols = {"a": X[:, 0], "b": X[:, 1]}
     ref = numpy_batch(X[:, 0], X[:, 1])
-    checks = [f"center average: fuzzyrl (specialised and interpreted) = NumPy "
-              f"to {np.abs(comp.evaluate(X)[:, 0] - ref).max():.1e}"]
-    assert np.allclose(comp.evaluate(X)[:, 0], ref, rtol=0, atol=1e-12)
-    assert np.array_equal(comp.evaluate(X)[:, 0], infer(fresh_ca, {"a": X[:, 0], "b": X[:, 1]})["r"])
-    comp_mam.evaluate(X[:10])
+    checks = [f"center average: fuzzyrl (plain, specialised and interpreted) = NumPy "
+              f"to {np.abs(infer(ca, cols)['r'] - ref).max():.1e}"]
+    assert np.allclose(infer(ca, cols)["r"], ref, rtol=0, atol=1e-12)
+    assert np.array_equal(comp.evaluate(X)[:, 0], ref_ca.reference(cols)["r"])
+    assert np.array_equal(infer(ca, cols)["r"], ref_ca.reference(cols)["r"])
+    assert np.array_equal(infer(mam, cols)["r"], ref_mam.reference(cols)["r"])
     try:
         fl_ca, fl_mam = pyfuzzylite_engine(False), pyfuzzylite_engine(True)
     except ImportError:
@@ -133,20 +145,18 @@ def tables(quick: bool = False, runs: int = 3) -> list[Table]:
         checks.append(f"pyfuzzylite = NumPy to {diff:.1e}; Mamdani centroids differ by at most {mdiff:.1e} "
                       f"(midpoint rule vs exact, {RESOLUTION} points)")
     lines: dict[str, Callable[[], float]] = {
+        PLAIN: lambda: best_rate(lambda: infer(ca, cols), n, 5),
         "fuzzyrl CA, evaluate (specialised, batch)": lambda: best_rate(lambda: comp.evaluate(X), n, 5),
-        "fuzzyrl CA, infer on a fresh definition (interpreter, batch)":
-            lambda: best_rate(lambda: infer(fresh_ca, {"a": X[:, 0], "b": X[:, 1]}), n, 5),
-        "hand-written NumPy CA (batch)": lambda: best_rate(lambda: numpy_batch(X[:, 0], X[:, 1]), n, 5),
-        "fuzzyrl CA, single calls (specialised)": lambda: single_rate(ca, xs),
-        "fuzzyrl CA, single calls (interpreter)": lambda: single_rate(fresh_ca, xs),
-        "fuzzyrl Mamdani, evaluate (batch)": lambda: best_rate(lambda: comp_mam.evaluate(X), n, 3),
-        "fuzzyrl Mamdani, infer (interpreter, batch)":
-            lambda: best_rate(lambda: infer(fresh_mam, {"a": X[:, 0], "b": X[:, 1]}), n, 3),
+        "fuzzyrl CA, reference interpreter (batch)": lambda: best_rate(lambda: ref_ca.reference(cols), n, 5),
+        NUMPY: lambda: best_rate(lambda: numpy_batch(X[:, 0], X[:, 1]), n, 5),
+        PLAIN_ONE: lambda: single_rate(lambda d: infer(ca, d), xs),
+        "fuzzyrl CA, reference interpreter (one point)": lambda: single_rate(ref_ca.reference, xs),
+        PLAIN_MAM: lambda: best_rate(lambda: infer(mam, cols), n, 3),
+        "fuzzyrl Mamdani, reference interpreter (batch)": lambda: best_rate(lambda: ref_mam.reference(cols), n, 3),
     }
     if fl_ca is not None:
-        lines["pyfuzzylite TS, array path (batch)"] = lambda: best_rate(lambda: pyfuzzylite_batch(fl_ca, X), n, 3)
-        lines["pyfuzzylite Mamdani centroid, array path (batch)"] = \
-            lambda: best_rate(lambda: pyfuzzylite_batch(fl_mam, X[: n // 10]), n // 10, 2)
+        lines[FL_TS] = lambda: best_rate(lambda: pyfuzzylite_batch(fl_ca, X), n, 3)
+        lines[FL_MAM] = lambda: best_rate(lambda: pyfuzzylite_batch(fl_mam, X[: n // 10]), n // 10, 2)
     results = [{k: fn() for k, fn in lines.items()} for _ in range(1 if quick else runs)]
     best = {k: max(r[k] for r in results) for k in lines}
     rates = Table("fuzzy-rates", "Fuzzy inference: evaluations per second", ("what", "evaluations/s (best run)"))
@@ -155,21 +165,65 @@ def tables(quick: bool = False, runs: int = 3) -> list[Table]:
     rates.notes = ["Checks: " + "; ".join(checks) + "."]
     ratios = Table("fuzzy-ratios", "Fuzzy inference: ratios within each run",
                    ("ratio", f"over {len(results)} run(s)", "target", "verdict"))
-    spec = "fuzzyrl CA, evaluate (specialised, batch)"
-    targets = [("specialised / hand-written NumPy", spec, "hand-written NumPy CA (batch)", 3.0),
-               ("interpreter / hand-written NumPy", "fuzzyrl CA, infer on a fresh definition (interpreter, batch)",
-                "hand-written NumPy CA (batch)", 0.0)]
+    targets = [("infer(system, batch) / hand-written NumPy", PLAIN, NUMPY, 3.0),
+               ("evaluate (specialised) / hand-written NumPy", "fuzzyrl CA, evaluate (specialised, batch)", NUMPY, 0.0),
+               ("reference interpreter / hand-written NumPy", "fuzzyrl CA, reference interpreter (batch)", NUMPY, 0.0)]
     if fl_ca is not None:
-        targets += [("specialised / pyfuzzylite TS", spec, "pyfuzzylite TS, array path (batch)", 10.0),
-                    ("fuzzyrl Mamdani / pyfuzzylite Mamdani", "fuzzyrl Mamdani, evaluate (batch)",
-                     "pyfuzzylite Mamdani centroid, array path (batch)", 0.0)]
+        targets += [("infer(system, batch) / pyfuzzylite TS", PLAIN, FL_TS, 10.0),
+                    ("infer(Mamdani, batch) / pyfuzzylite Mamdani", PLAIN_MAM, FL_MAM, 5.0)]
     for name, num, den, target in targets:
         vals = [r[num] / r[den] for r in results]
         ratios.add(name, ratio_range(vals), f"≥ {target:g}" if target else "", verdict(vals, target) if target else "")
-    singles = [r["fuzzyrl CA, single calls (specialised)"] for r in results]
-    ratios.add("single calls (specialised), evaluations/s", f"{min(singles):,.0f}–{max(singles):,.0f}", "≥ 300,000",
+    singles = [r[PLAIN_ONE] for r in results]
+    ratios.add("infer(system, one point), calls/s", f"{min(singles):,.0f}–{max(singles):,.0f}", "≥ 300,000",
                verdict(singles, 300_000))
-    return [rates, ratios]
+    return [rates, ratios, first_call_table(quick)]
+
+
+_FIRST_CALL = """
+import sys, time
+t0 = time.perf_counter()
+sys.path.insert(0, {here!r})
+from bench_fuzzy import fuzzyrl_systems
+from fuzzyrl.fuzzy import compile_system, infer
+import numpy as np
+ca, mam = fuzzyrl_systems()
+t1 = time.perf_counter()
+infer(ca, {{"a": 0.3, "b": 0.7}})
+t2 = time.perf_counter()
+X = np.random.default_rng(0).uniform(0, 1, (2, 100_000))
+infer(ca, {{"a": X[0], "b": X[1]}})
+t3 = time.perf_counter()
+infer(mam, {{"a": X[0], "b": X[1]}})
+t4 = time.perf_counter()
+print(t1 - t0, t2 - t1, t3 - t2, t4 - t3, compile_system(ca).specialised, compile_system(mam).specialised)
+"""
+
+
+def first_call_table(quick: bool) -> Table:
+    """First-call latency in fresh processes: an empty kernel cache (every specialised kernel
+    compiled), then the same cache again (loaded)."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    table = Table("fuzzy-first-call", "Fuzzy inference: first-call latency (fresh process, seconds)",
+                  ("kernel cache", "import", "first infer, one point", "first batch of 10⁵ (CA)",
+                   "first batch of 10⁵ (Mamdani)", "specialised after"))
+    code = _FIRST_CALL.format(here=str(Path(__file__).resolve().parent))
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, FUZZYRL_CACHE_DIR=tmp)
+        for label in ("empty (compiles)", "warm (loads)"):
+            out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+            t = out.stdout.split()
+            table.add(label, *(f"{float(v):.2f}" for v in t[:4]), "CA and Mamdani" if t[4:] == ["True", "True"]
+                      else f"CA {t[4]}, Mamdani {t[5]}")
+    table.notes = ["The package's own kernels come from Numba's cache in both rows (as after the first run "
+                   "on a machine); the first row compiles the two systems' specialised kernels, the second "
+                   "loads them."]
+    return table
 
 
 def main() -> None:

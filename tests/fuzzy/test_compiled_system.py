@@ -172,7 +172,7 @@ def test_single_calls_equal_the_batch_and_the_interpreter_bit_for_bit(name, a, b
     assert list(one) == list(comp.output_names) and all(type(v) is float for v in one.values())
     batch = comp.evaluate(np.array([[a, b]]))[0]
     interpreted = _interpreted(comp, np.array([[a, b]]))[0][0]
-    fresh = infer(_MAKERS[name](), {"a": a, "b": b})  # an equal definition, never specialised
+    fresh = compile_system(_MAKERS[name]()).reference({"a": a, "b": b})  # the interpreter
     assert np.array_equal(_bits(one.values()), _bits(batch))
     assert np.array_equal(_bits(one.values()), _bits(interpreted))
     assert np.array_equal(_bits(one.values()), _bits(fresh.values()))
@@ -182,6 +182,7 @@ def test_single_call_path_refuses_and_converts_like_the_general_path() -> None:
     for out_of_range in ("clip", "raise"):
         comp = compile_system(_two_output_system(out_of_range=out_of_range)).specialise()
         general = compile_system(_two_output_system(out_of_range=out_of_range))  # never specialised
+        general.auto_specialise = False  # never specialised
         assert comp.single_call is not None and general.single_call is None
         for bad in ({"a": float("nan"), "b": 0.5}, {"a": 0.5}, {"a": 0.5, "b": 0.5, "c": 0.1},
                     {"a": 0.5, "b": 1.5}, {"a": -0.5, "b": float("inf")}, {"a": 0.5, "b": "x"}):

@@ -87,6 +87,15 @@ __all__ = ["CompiledSystem", "compile_system"]
 
 #: Batches of at least this many samples run on all cores (Numba ``prange``) in chunks.
 PARALLEL_MIN = 4096
+#: Fast by default: a system's first samples are evaluated by the interpreter kernels (compiled
+#: once for every system, cached on disk); once this many have been evaluated, the kernel
+#: specialised on its rule table is compiled (about a second, once per machine: Numba caches it
+#: on disk) and used from then on.  A specialised kernel already in the disk cache (compiled for
+#: an equal definition, in this or an earlier process) is loaded at the first call instead.
+SPECIALISE_AFTER = 20_000
+#: Systems with more rules than this are left to the interpreter unless ``specialise()`` is
+#: called: the generated source grows with the rule table, and so does its compile time.
+SPECIALISE_MAX_RULES = 512
 PARALLEL_CHUNK = 2048
 
 _NO_STRENGTHS = np.empty((0, 0))
@@ -140,6 +149,11 @@ class CompiledSystem:
         self._lo = lo.tolist()
         self._hi = hi.tolist()
         self._special: dict[bool, tuple[Callable[..., Any], ...]] = {}
+        #: Whether plain calls switch to the specialised kernel by themselves (see
+        #: :data:`SPECIALISE_AFTER`); ``False`` keeps the interpreter unless ``specialise()``.
+        self.auto_specialise = self.n_rules <= SPECIALISE_MAX_RULES
+        self._seen = 0
+        self._on_disk: dict[bool, bool] = {}
         #: Once specialised: ``single_call(inputs)`` evaluates one sample given as Python
         #: floats into a dict, with the checks of ``infer`` (anything else goes the general
         #: way); see :func:`fuzzyrl.fuzzy.specialise.single_call`.  ``None`` before.
@@ -158,6 +172,26 @@ class CompiledSystem:
                                                self._hi, self.clip, self._infer)
             self._special[strengths] = kernels
         return self
+
+    def _use_special(self, strengths: bool, n: int) -> tuple[Callable[..., Any], ...] | None:
+        """The specialised kernels for ``n`` more samples, compiled or loaded here when that pays
+        (see :data:`SPECIALISE_AFTER`); ``None``: evaluate them by the interpreter."""
+        kernels = self._special.get(strengths)
+        if kernels is not None or not self.auto_specialise:
+            return kernels
+        self._seen += n
+        if self._seen < SPECIALISE_AFTER and not self._in_disk_cache(strengths):
+            return None
+        return self.specialise(strengths)._special[strengths]
+
+    def _in_disk_cache(self, strengths: bool) -> bool:
+        """Whether Numba's disk cache holds this system's specialised kernels (checked once)."""
+        known = self._on_disk.get(strengths)
+        if known is None:
+            from fuzzyrl.fuzzy.specialise import in_disk_cache
+
+            known = self._on_disk[strengths] = in_disk_cache(self.ints, self.floats, strengths)
+        return known
 
     @property
     def specialised(self) -> bool:
@@ -179,6 +213,11 @@ class CompiledSystem:
             if W is not None:
                 W[:] = wt.T
             return
+        self._interpret(X, W, Y)
+
+    def _interpret(self, X: np.ndarray, W: np.ndarray | None, Y: np.ndarray) -> None:  # noqa: N803
+        """:meth:`_run` by the interpreter kernels (all cores for large batches)."""
+        n = X.shape[0]
         w = W if W is not None else np.empty((n, self.n_rules))
         if n >= PARALLEL_MIN:
             run_batch_parallel(X, self.ints, self.floats, w, Y, PARALLEL_CHUNK)
@@ -206,6 +245,10 @@ class CompiledSystem:
         """The rules' firing strengths at the input vector ``x`` (clipped to the ranges)."""
         xc = np.clip(np.asarray(x, dtype=np.float64), self.lo, self.hi)
         w = np.empty(self.n_rules) if out is None else out
+        special = self._use_special(True, 1) if xc.shape == (self.n_inputs,) else None
+        if special is not None:  # outputs then strengths, flat
+            w[:] = special[1](*xc.tolist())[self.n_outputs:]
+            return w
         fire_strengths(xc, self.ints, self.floats, np.empty(self.n_terms), np.empty(self.stack_depth), w)
         return w
 
@@ -219,7 +262,12 @@ class CompiledSystem:
             return self.single_call(inputs)
         return self._infer(inputs, return_strengths)
 
-    def _infer(self, inputs: Mapping[str, ArrayLike], return_strengths: bool) -> Any:
+    def reference(self, inputs: Mapping[str, ArrayLike], return_strengths: bool = False) -> Any:
+        """``infer`` by the interpreter kernels only, never the specialised ones (the reference
+        the specialised kernels are tested against; the same checks and refusals)."""
+        return self._infer(inputs, return_strengths, reference=True)
+
+    def _infer(self, inputs: Mapping[str, ArrayLike], return_strengths: bool, reference: bool = False) -> Any:
         """The general path: numbers of any type, arrays, and every refusal."""
         try:
             vals: list[Any] = [inputs[n] for n in self.input_names]
@@ -231,16 +279,16 @@ class CompiledSystem:
             if type(v) is not float:
                 break
         else:
-            return self._call_one(vals, return_strengths)
+            return self._call_one(vals, return_strengths, reference)
         if all(isinstance(v, _NUMBER) for v in vals):
-            return self._call_one([float(v) for v in vals], return_strengths)
-        return self._call_arrays(vals, return_strengths)
+            return self._call_one([float(v) for v in vals], return_strengths, reference)
+        return self._call_arrays(vals, return_strengths, reference)
 
-    def _call_one(self, x: list[float], return_strengths: bool) -> Any:
+    def _call_one(self, x: list[float], return_strengths: bool, reference: bool) -> Any:
         for i, v in enumerate(x):
             if v != v or (not self.clip and not self._lo[i] <= v <= self._hi[i]):
                 self._refuse(i, v)
-        special = self._special.get(return_strengths)
+        special = None if reference else self._use_special(return_strengths, 1)
         if special is not None:  # the kernel returns the outputs then the strengths, flat
             got = special[1](*x)
             flat = got if isinstance(got, tuple) else (got,)
@@ -251,23 +299,34 @@ class CompiledSystem:
         out = dict(zip(self.output_names, y, strict=True))
         return (out, w) if return_strengths else out
 
-    def _call_arrays(self, vals: list[Any], return_strengths: bool) -> Any:
+    def _call_arrays(self, vals: list[Any], return_strengths: bool, reference: bool) -> Any:
         try:
             arrs = np.broadcast_arrays(*[np.asarray(v, dtype=np.float64) for v in vals])
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"inputs must be numbers or arrays that broadcast: {exc}") from None
         shape = arrs[0].shape
-        X = (np.stack([a.ravel() for a in arrs], axis=1) if arrs[0].size  # noqa: N806
-             else np.empty((0, self.n_inputs)))
-        self.check(X)
-        n = X.shape[0]
-        W = np.empty((n, self.n_rules)) if return_strengths else None  # noqa: N806
-        Y = np.empty((n, self.n_outputs))  # noqa: N806
-        self._run(X, W, Y, specialise=False)
-        if shape == ():
-            one = {name: float(Y[0, j]) for j, name in enumerate(self.output_names)}
-            return (one, W[0]) if W is not None else one
-        out = {name: Y[:, j].reshape(shape) for j, name in enumerate(self.output_names)}
+        if shape == ():  # 0-d arrays (an observation's entry, say): one sample
+            return self._call_one([float(a) for a in arrs], return_strengths, reference)
+        n = arrs[0].size
+        special = None if reference or not n else self._use_special(return_strengths, n)
+        if special is not None:  # laid out by variable (rows), as the specialised kernels take them
+            xt = np.empty((self.n_inputs, n))
+            for i, a in enumerate(arrs):
+                xt[i] = a.ravel()
+            self.check(xt.T)
+            yt = np.empty((self.n_outputs, n))
+            wt = np.empty((self.n_rules, n)) if return_strengths else _NO_STRENGTHS
+            special[0](xt, self.ints, self.floats, wt, yt, 0, n)
+            Y = yt.T  # noqa: N806
+            W = np.ascontiguousarray(wt.T) if return_strengths else None  # noqa: N806
+        else:
+            X = (np.stack([a.ravel() for a in arrs], axis=1) if n  # noqa: N806
+                 else np.empty((0, self.n_inputs)))
+            self.check(X)
+            W = np.empty((n, self.n_rules)) if return_strengths else None  # noqa: N806
+            Y = np.empty((n, self.n_outputs))  # noqa: N806
+            self._interpret(X, W, Y)
+        out = {name: np.ascontiguousarray(Y[:, j]).reshape(shape) for j, name in enumerate(self.output_names)}
         return (out, W.reshape(shape + (self.n_rules,))) if W is not None else out
 
     # ------------------------------------------------------------------ checks

@@ -43,12 +43,18 @@ def infer(system: FuzzySystem, inputs: Mapping[str, ArrayLike], *,
     typically ``(n,)``) give output name -> array of that shape.  With
     ``return_strengths=True`` also returns the rules' firing strengths (after the rule
     weights): shape ``(n_rules,)`` for scalars, ``inputs shape + (n_rules,)`` for arrays.
-    Pure: the definition is not changed (its compiled form is cached on it).  To evaluate
-    one system many times, ``compile_system(system)`` gives the compiled object itself
-    (``evaluate`` for batches by a kernel specialised on the rule table).  Once specialised
-    (``evaluate`` or ``specialise()``), a single call with Python floats goes straight to that
-    kernel through a wrapper generated for the system (no NumPy array per call; the same
-    numbers bit for bit, the same checks); other values take the general path.
+    Pure: the definition is not changed (its compiled form is cached on it).
+
+    Fast by default: a system's first samples are evaluated by the interpreter kernels of
+    :mod:`fuzzyrl.fuzzy.kernels` (compiled once for all systems); after
+    :data:`~fuzzyrl.fuzzy.compiled.SPECIALISE_AFTER` samples (one large batch is enough) a
+    kernel specialised on the system's rule table is compiled, cached on disk by Numba, and
+    used from then on — at the first call when an earlier run left it in the cache.  The
+    numbers are the same bit for bit.  Once specialised, a single call with Python floats goes
+    straight to that kernel through a wrapper generated for the system (no NumPy array per
+    call, the same checks); other values take the general path.  ``compile_system(system)``
+    gives the compiled object (``evaluate`` for ``(n, n_inputs)`` batches, ``reference`` for the
+    interpreter alone, ``auto_specialise = False`` to stay with it).
     """
     comp = system._compiled or compile_system(system)
     call = comp.single_call  # set once specialised: floats in, a dict out

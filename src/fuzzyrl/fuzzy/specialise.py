@@ -254,12 +254,32 @@ def cache_dir() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "fuzzyrl" / "kernels"
 
 
+def _module_name(code: str) -> str:
+    return f"fuzzyrl_kernel_{hashlib.sha256(code.encode()).hexdigest()[:24]}"
+
+
+def in_disk_cache(ints: np.ndarray, floats: np.ndarray, strengths: bool) -> bool:
+    """Whether the kernels of :func:`specialised_kernels` for this system are loaded already or
+    sit compiled in Numba's disk cache (an index file beside their generated module holding the
+    same source), so that using them costs a load, not a compile."""
+    code = module_source(ints, floats, strengths, cache=True)
+    name = _module_name(code)
+    if name in sys.modules:
+        return True
+    try:
+        directory = cache_dir()
+        path = directory / f"{name}.py"
+        return (path.is_file() and any((directory / "__pycache__").glob(f"{name}.*.nbi"))
+                and path.read_text(encoding="utf-8") == code)
+    except OSError:
+        return False
+
+
 def _load(code: str) -> ModuleType:
     """The module of ``code``, from a file in :func:`cache_dir` so that Numba can cache its
     compiled kernels across processes; the file is checked to hold exactly ``code`` before it
     runs.  Without a writable cache directory the code runs from memory."""
-    digest = hashlib.sha256(code.encode()).hexdigest()[:24]
-    name = f"fuzzyrl_kernel_{digest}"
+    name = _module_name(code)
     if name in sys.modules:
         return sys.modules[name]
     try:
