@@ -97,3 +97,13 @@ def test_auto_specialise_off_and_reference_keep_the_interpreter(cache) -> None:
     assert not comp.specialised
     infer(system, {"a": X})
     assert comp.specialised
+
+
+def test_a_change_in_the_kernels_gives_the_generated_module_a_new_name(monkeypatch) -> None:
+    """Numba's cache of a generated module does not notice a change in the package kernels it
+    calls (``_mamdani_output``, say): their fingerprint is part of the generated source."""
+    comp = compile_system(_system(0.3125))
+    before = sp.module_source(comp.ints, comp.floats, False, cache=True)
+    monkeypatch.setattr(sp, "_kernels_fingerprint", lambda: "0" * 16)
+    after = sp.module_source(comp.ints, comp.floats, False, cache=True)
+    assert before != after and sp._module_name(before) != sp._module_name(after)

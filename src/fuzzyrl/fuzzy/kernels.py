@@ -204,6 +204,16 @@ def _agg_point(t1: float, k: int, levels: np.ndarray, terms: np.ndarray, npairs:
 def _mamdani_output(o: int, w: np.ndarray, I: np.ndarray, F: np.ndarray,  # noqa: E741, N803
                     levels: np.ndarray, terms: np.ndarray, xs: np.ndarray, ys: np.ndarray,
                     cuts: np.ndarray) -> float:  # pragma: no cover - compiled
+    """Output ``o`` of a Mamdani system whose rules fired with strengths ``w``.
+
+    The aggregate is the piecewise-linear function through its values at the grid points of
+    the sampled universe and, with ``min`` implication, at the points inside a grid segment
+    where a consequent set crosses its activation level (where the clipped set has a corner);
+    it is defuzzified exactly (:func:`_defuzz`).  The grid values are computed set by set
+    (loops over the grid that vectorize), then one streaming pass over the segments adds the
+    crossing points where they occur: no array of points is materialised.  ``xs`` (flags of
+    the segments holding crossings), ``ys`` (grid values), ``levels``/``terms`` (the fired
+    pairs) and ``cuts`` are scratch."""
     res = I[H_RES]
     impl = I[H_IMPL]
     agg = I[H_AGG]
@@ -234,94 +244,165 @@ def _mamdani_output(o: int, w: np.ndarray, I: np.ndarray, F: np.ndarray,  # noqa
                     npairs += 1
     if npairs == 0:
         return default
+    # the aggregate at the grid points, and which segments hold level crossings
+    for k in range(res):
+        ys[k] = 0.0
+        xs[k] = 0.0
+    for q in range(npairs):
+        u = umf[terms[q] * res:(terms[q] + 1) * res]
+        lev = levels[q]
+        if impl == 0:
+            if agg == 0:
+                for k in range(res):
+                    ys[k] = max(ys[k], min(lev, u[k]))
+            else:
+                for k in range(res):
+                    ys[k] += min(lev, u[k])
+            for k in range(res - 1):  # a select, not a conditional store: the loop vectorizes
+                xs[k] = 1.0 if (u[k] - lev) * (u[k + 1] - lev) < 0.0 else xs[k]
+        elif agg == 0:
+            for k in range(res):
+                ys[k] = max(ys[k], lev * u[k])
+        else:
+            for k in range(res):
+                ys[k] += lev * u[k]
+    if agg == 2:
+        for k in range(res):
+            ys[k] = min(ys[k], 1.0)
     lo = F[I[F_ULO] + o]
     hi = F[I[F_UHI] + o]
-    h = (hi - lo) / (res - 1)
-    m = 0
-    for k in range(res):
-        xk = lo + k * h if k < res - 1 else hi
-        xs[m] = xk
-        ys[m] = _agg_point(0.0, k, levels, terms, npairs, umf, res, impl, agg)
-        m += 1
-        if k == res - 1 or impl != 0:
-            continue
-        # activation-level crossings inside segment k (sorted insertion)
-        nc = 0
-        for q in range(npairs):
-            row = terms[q] * res
-            y1 = umf[row + k]
-            y2 = umf[row + k + 1]
-            lev = levels[q]
-            if (y1 - lev) * (y2 - lev) < 0.0:
-                f = (lev - y1) / (y2 - y1)
-                j = nc
-                while j > 0 and cuts[j - 1] > f:
-                    cuts[j] = cuts[j - 1]
-                    j -= 1
-                cuts[j] = f
-                nc += 1
-        for j in range(nc):
-            xs[m] = xk + cuts[j] * h
-            ys[m] = _agg_point(cuts[j], k, levels, terms, npairs, umf, res, impl, agg)
-            m += 1
-    return _defuzz(I[H_DEFUZZ], xs, ys, m, default)
+    return _defuzz(I[H_DEFUZZ], lo, hi, res, xs, ys, levels, terms, npairs, umf, impl, agg, cuts, default)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _defuzz(code: int, xs: np.ndarray, ys: np.ndarray, m: int,
-            default: float) -> float:  # pragma: no cover - compiled
-    if code >= 2:  # mom, som, lom
+def _cuts(k: int, levels: np.ndarray, terms: np.ndarray, npairs: int, umf: np.ndarray, res: int,
+          cuts: np.ndarray) -> int:  # pragma: no cover - compiled
+    """The fractions of grid segment ``k`` where a set crosses its activation level, sorted
+    into ``cuts``; returns how many."""
+    nc = 0
+    for q in range(npairs):
+        row = terms[q] * res
+        y1 = umf[row + k]
+        y2 = umf[row + k + 1]
+        lev = levels[q]
+        if (y1 - lev) * (y2 - lev) < 0.0:
+            f = (lev - y1) / (y2 - y1)
+            j = nc
+            while j > 0 and cuts[j - 1] > f:
+                cuts[j] = cuts[j - 1]
+                j -= 1
+            cuts[j] = f
+            nc += 1
+    return nc
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _defuzz(code: int, lo: float, hi: float, res: int, flags: np.ndarray, ys: np.ndarray,
+            levels: np.ndarray, terms: np.ndarray, npairs: int, umf: np.ndarray, impl: int, agg: int,
+            cuts: np.ndarray, default: float) -> float:  # pragma: no cover - compiled
+    """Defuzzify the piecewise-linear aggregate (see :func:`_mamdani_output`), streaming over
+    its points in order: grid point ``k`` at ``lo + k h`` (the last at ``hi``) with value
+    ``ys[k]``, then, where ``flags[k]``, the level crossings inside segment ``k``.
+
+    Centroid and bisector integrate the linear pieces exactly (trapezoids and their first
+    moments; the bisector solves the quadratic inside the piece where half the area is
+    reached); mean, smallest and largest of maxima take the points within ``1e-12`` (relative)
+    of the top value."""
+    h = (hi - lo) / (res - 1)
+    if code >= 2:  # mom, som, lom: two passes, the top value then the points reaching it
         top = 0.0
-        for k in range(m):
+        for k in range(res):
             top = max(top, ys[k])
+            if k < res - 1 and flags[k] != 0.0:
+                nc = _cuts(k, levels, terms, npairs, umf, res, cuts)
+                for j in range(nc):
+                    top = max(top, _agg_point(cuts[j], k, levels, terms, npairs, umf, res, impl, agg))
         if top <= 0.0:
             return default
         tol = 1e-12 * top
-        first = -1
-        last = -1
+        first = math.nan
+        last = math.nan
         total = 0.0
         cnt = 0
-        for k in range(m):
+        for k in range(res):
+            xk = lo + k * h if k < res - 1 else hi
             if ys[k] >= top - tol:
-                if first < 0:
-                    first = k
-                last = k
-                total += xs[k]
+                if cnt == 0:
+                    first = xk
+                last = xk
+                total += xk
                 cnt += 1
+            if k < res - 1 and flags[k] != 0.0:
+                nc = _cuts(k, levels, terms, npairs, umf, res, cuts)
+                for j in range(nc):
+                    if _agg_point(cuts[j], k, levels, terms, npairs, umf, res, impl, agg) >= top - tol:
+                        x = xk + cuts[j] * h
+                        if cnt == 0:
+                            first = x
+                        last = x
+                        total += x
+                        cnt += 1
         if code == 3:
-            return xs[first]
+            return first
         if code == 4:
-            return xs[last]
+            return last
         return total / cnt
+    # centroid, bisector: the area and first moment of every linear piece, in order
     area = 0.0
     moment = 0.0
-    for k in range(m - 1):
-        dx = xs[k + 1] - xs[k]
-        y1 = ys[k]
+    x1 = lo + 0 * h  # the grid's first point, as lo + k h
+    y1 = ys[0]
+    for k in range(res - 1):
+        if flags[k] != 0.0:
+            xk = x1
+            nc = _cuts(k, levels, terms, npairs, umf, res, cuts)
+            for j in range(nc):
+                x2 = xk + cuts[j] * h
+                y2 = _agg_point(cuts[j], k, levels, terms, npairs, umf, res, impl, agg)
+                dx = x2 - x1
+                area += 0.5 * dx * (y1 + y2)
+                moment += dx * (y1 * (2.0 * x1 + x2) + y2 * (x1 + 2.0 * x2)) / 6.0
+                x1 = x2
+                y1 = y2
+        x2 = lo + (k + 1) * h if k + 1 < res - 1 else hi
         y2 = ys[k + 1]
+        dx = x2 - x1
         area += 0.5 * dx * (y1 + y2)
-        moment += dx * (y1 * (2.0 * xs[k] + xs[k + 1]) + y2 * (xs[k] + 2.0 * xs[k + 1])) / 6.0
+        moment += dx * (y1 * (2.0 * x1 + x2) + y2 * (x1 + 2.0 * x2)) / 6.0
+        x1 = x2
+        y1 = y2
     if area <= 0.0:
         return default
     if code == 0:
         return moment / area
     half = 0.5 * area
     acc = 0.0
-    for k in range(m - 1):
-        dx = xs[k + 1] - xs[k]
-        y1 = ys[k]
-        y2 = ys[k + 1]
-        seg = 0.5 * dx * (y1 + y2)
-        if acc + seg >= half and seg > 0.0:
-            need = half - acc
-            # area over [0, t] of the linear piece: y1 t + (y2 - y1) t^2 / (2 dx)
-            a = 0.5 * (y2 - y1) / dx
-            if abs(a) < 1e-300:
-                return xs[k] + need / y1
-            disc = max(y1 * y1 + 4.0 * a * need, 0.0)
-            return xs[k] + (-y1 + math.sqrt(disc)) / (2.0 * a)
-        acc += seg
-    return xs[m - 1]
+    x1 = lo + 0 * h  # the grid's first point, as lo + k h
+    y1 = ys[0]
+    for k in range(res - 1):
+        nc = _cuts(k, levels, terms, npairs, umf, res, cuts) if flags[k] != 0.0 else 0
+        xk = x1
+        for j in range(nc + 1):
+            if j < nc:
+                x2 = xk + cuts[j] * h
+                y2 = _agg_point(cuts[j], k, levels, terms, npairs, umf, res, impl, agg)
+            else:
+                x2 = lo + (k + 1) * h if k + 1 < res - 1 else hi
+                y2 = ys[k + 1]
+            dx = x2 - x1
+            seg = 0.5 * dx * (y1 + y2)
+            if acc + seg >= half and seg > 0.0:
+                need = half - acc
+                # area over [0, t] of the linear piece: y1 t + (y2 - y1) t^2 / (2 dx)
+                a = 0.5 * (y2 - y1) / dx
+                if abs(a) < 1e-300:
+                    return x1 + need / y1
+                disc = max(y1 * y1 + 4.0 * a * need, 0.0)
+                return x1 + (-y1 + math.sqrt(disc)) / (2.0 * a)
+            acc += seg
+            x1 = x2
+            y1 = y2
+    return hi
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
