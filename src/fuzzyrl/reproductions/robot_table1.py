@@ -12,7 +12,9 @@ Exploration, two versions:
   ``s`` so far and ``K = DECAY_K`` (10): a random action from a state never tried, ε = 0.5
   after 10 visits, 0.1 after 90.
 
-Both run in the visible loop :func:`run_episode` (the learner's own ``update``).  "Learned"
+Both run compiled (:class:`CompiledEpisodes`: the robot's kernels, the tabular learner's
+choice and update), with the visible loop :func:`run_episode` (the learner's own ``update``)
+as the per-step path that gives the same numbers.  "Learned"
 (the paper does not define it), two criteria:
 
 * **greedy** — after every episode the greedy policy (lowest index among ties) is run from
@@ -38,11 +40,16 @@ from dataclasses import dataclass
 from typing import Any
 
 import gymnasium
+import numba
 import numpy as np
 
 from fuzzyrl.agents import QLearning
-from fuzzyrl.agents.exploration import RandomStream, greedy_action
+from fuzzyrl.agents import fast as _fast
+from fuzzyrl.agents.exploration import EPSILON_GREEDY, RandomStream, greedy_action
+from fuzzyrl.agents.streams import UniformBlock
+from fuzzyrl.envs.robot import kernels as rk
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeekingDiscrete
+from fuzzyrl.envs.robot.sectors import sector_index
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import Interval, above, median_ci
@@ -89,6 +96,163 @@ def run_episode(agent: QLearning, env: Any, eps: Callable[[int], float]) -> tupl
         obs = obs2
 
 
+@numba.njit(cache=True, nogil=True)
+def _compiled_episode(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: Any, offsets: Any, scratch: Any,
+                      obs: Any, turns: Any, grid: Any, q: Any, visits: Any, p: Any, t0: int, decaying: bool,
+                      reset: bool, env_u: Any, agent_u: Any,
+                      max_steps: int) -> tuple[float, int, int, int]:  # pragma: no cover - compiled
+    """:func:`run_episode` compiled: the reset (``reset``: from the env's uniforms ``env_u``,
+    :func:`~fuzzyrl.envs.robot.kernels.reset_one_box`), then ε-greedy steps of the robot
+    (:func:`~fuzzyrl.envs.robot.kernels.robot_step`) with the tabular learner's choice and
+    Q-learning update (:mod:`fuzzyrl.agents.fast`), the agent's draws read from ``agent_u``,
+    until the episode ends or ``max_steps`` steps.  Returns ``(return, steps, env uniforms
+    used, agent uniforms used)``; steps −1: the reset found no start (nothing changed)."""
+    prm = _fast._unpack(p)
+    pe = 0
+    if reset:
+        pe = rk.reset_one_box(task, st, pose, path, seg, circ, offsets, scratch, env_u, 0, obs)
+        if pe < 0:
+            return 0.0, -1, 0, 0
+    ring_edges, angle_edges, angle_start, state_off = grid
+    s = sector_index(ring_edges, angle_edges, angle_start, state_off, obs[0], obs[1])
+    pa = 0
+    ret = 0.0
+    steps = 0
+    while True:
+        if decaying:
+            n = 0
+            for j in range(visits.shape[1]):
+                n += visits[s, j]
+            eps = DECAY_K / (DECAY_K + float(n))
+        else:
+            eps = EPSILON
+        a, pa = _fast._choose(q, s, EPSILON_GREEDY, eps, agent_u, pa)
+        r, term = rk.robot_step(task, st, pose, path, turns[a], task[rk.TK_MAX_SPEED], seg, circ, offsets,
+                                scratch, obs)
+        s2 = sector_index(ring_edges, angle_edges, angle_start, state_off, obs[0], obs[1])
+        _fast._learn(_fast.Q_LEARNING, EPSILON_GREEDY, q, visits, s, a, r, s2, -1, term, t0 + steps, prm, 0.0, eps)
+        ret = ret + r
+        steps += 1
+        if term or steps >= max_steps:
+            return ret, steps, pe, pa
+        s = s2
+
+
+class CompiledEpisodes:
+    """:func:`run_episode` for a Q-learner on a time-limited :class:`RobotGoalSeekingDiscrete`,
+    by :func:`_compiled_episode`: the same draws from the env's and the agent's generators, in
+    the same order, so the same numbers as the per-step loop (tested); a reset that finds no
+    start within the uniforms given is done by the env itself."""
+
+    def __init__(self, agent: QLearning, env: Any, exploration: str) -> None:
+        self.agent, self.env, self.raw = agent, env, env.unwrapped
+        self.decaying = exploration != "epsilon"
+        self.task = rk.task_vector(self.raw, rk.GOAL)
+        self.arrays = rk.episode_arrays(self.raw)
+        self.scratch = np.empty(2 * self.arrays[4].shape[0] + 3)
+        self.obs = np.empty(rk.OBS_SIZE[rk.GOAL])
+        self.turns = np.asarray(self.raw.turns, dtype=np.float64)
+        self.max_steps = int(env._max_episode_steps)
+        assert isinstance(agent.rng, np.random.Generator)
+        self.env_u = UniformBlock(self.raw.np_random, 3 * rk.RESET_ATTEMPTS)
+        self.agent_u = UniformBlock(agent.rng, _fast.AGENT_DRAWS * self.max_steps)
+
+    def __call__(self) -> tuple[float, int]:
+        """One learning episode; returns its return and length."""
+        agent, raw = self.agent, self.raw
+        st = rk.read_state(raw)
+        pose, path, seg, circ, offsets = self.arrays
+        for reset in (True, False):
+            if not reset:  # no start within the uniforms given: the env's own reset
+                self.env.reset()
+                st = rk.read_state(raw)
+                rk.observe(rk.GOAL, st, self.obs)
+            ret, steps, pe, pa = _compiled_episode(
+                self.task, st, pose, path, seg, circ, offsets, self.scratch, self.obs, self.turns,
+                raw.grid.arrays, agent.q_table, agent.visits, agent._parameters(), agent.num_timesteps,
+                self.decaying, reset, self.env_u.draw(self.env_u.buf.size, reset),
+                self.agent_u.draw(self.agent_u.buf.size), self.max_steps)  # fmt: skip
+            self.env_u.settle(pe)
+            if steps >= 0:
+                break
+        self.agent_u.settle(pa)
+        rk.write_state(raw, st)
+        agent.num_timesteps += steps
+        return ret, steps
+
+
+@numba.njit(cache=True, nogil=True)
+def _greedy_reached(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: Any, offsets: Any, scratch: Any,
+                    obs: Any, turns: Any, grid: Any, actions: Any, start: Any,
+                    max_steps: int) -> bool:  # pragma: no cover - compiled
+    """:func:`~fuzzyrl.reproductions.robot_common.rollout` of the greedy policy ``actions``
+    (one per state) from the pose ``start`` on the env whose arrays these are: whether the
+    target is reached within ``max_steps`` steps."""
+    pose[0] = start[0]
+    pose[1] = start[1]
+    pose[2] = rk.wrap(start[2])
+    st[rk.ST_STEPS] = 0.0
+    st[rk.ST_COLLISIONS] = 0.0
+    st[rk.ST_COLLIDED] = 0.0
+    st[rk.ST_REACHED] = 0.0
+    path[0, 0] = pose[0]
+    path[0, 1] = pose[1]
+    st[rk.ST_PATH_LEN] = 1.0
+    rk.measure(task, st, pose, seg, circ, offsets, scratch)
+    rk.observe(rk.GOAL, st, obs)
+    ring_edges, angle_edges, angle_start, state_off = grid
+    for _ in range(max_steps):
+        s = sector_index(ring_edges, angle_edges, angle_start, state_off, obs[0], obs[1])
+        _, term = rk.robot_step(task, st, pose, path, turns[actions[s]], task[rk.TK_MAX_SPEED], seg, circ, offsets,
+                                scratch, obs)
+        if term:
+            return st[rk.ST_REACHED] != 0.0
+    return False
+
+
+class CompiledGreedySuccess(GreedySuccess):
+    """:class:`~fuzzyrl.reproductions.robot_common.GreedySuccess` for the greedy policy of a
+    Q-table (its key: the first maximum of each row), each rollout by :func:`_greedy_reached`."""
+
+    def __init__(self, env: RobotGoalSeekingDiscrete, starts: Any, max_steps: int) -> None:
+        super().__init__(env, starts, max_steps)
+        for p in starts:  # the env's own check of every start pose, once
+            env.reset(options={"pose": tuple(p)})
+        self._starts = np.asarray(starts, dtype=np.float64)
+        self._task = rk.task_vector(env, rk.GOAL)
+        self._arrays = rk.episode_arrays(env)
+        self._scratch = np.empty(2 * self._arrays[4].shape[0] + 3)
+        self._obs = np.empty(rk.OBS_SIZE[rk.GOAL])
+        self._turns = np.asarray(env.turns, dtype=np.float64)
+
+    def _reached(self, key: np.ndarray) -> Any:
+        actions = np.ascontiguousarray(key, dtype=np.int64)
+        st = rk.read_state(self.env)
+        for start in self._starts:
+            yield bool(_greedy_reached(self._task, st, *self._arrays, self._scratch, self._obs, self._turns,
+                                       self.env.grid.arrays, actions, start, self.max_steps))
+        rk.write_state(self.env, st)
+
+    def __call__(self, key: np.ndarray, policy: Callable[[Any], Any]) -> float:
+        k = np.ascontiguousarray(key).tobytes()
+        if k not in self._rate:
+            self._rate[k] = float(np.mean(list(self._reached(key))))
+        return self._rate[k]
+
+    def passes(self, key: np.ndarray, policy: Callable[[Any], Any], level: float) -> bool:
+        k = np.ascontiguousarray(key).tobytes()
+        if k in self._rate:
+            return self._rate[k] >= level
+        if (k, level) not in self._passes:
+            allowed, failed = int(np.floor((1.0 - level) * len(self.starts) + 1e-9)), 0
+            for reached in self._reached(key):
+                failed += not reached
+                if failed > allowed:
+                    break
+            self._passes[(k, level)] = failed <= allowed
+        return self._passes[(k, level)]
+
+
 @dataclass
 class Table1Run:
     """One seed: the episodes until the greedy test passed, the final greedy success, the
@@ -105,14 +269,18 @@ class Table1Run:
 
 
 def train_and_evaluate(n_states: int, n_actions: int, seed: int, episodes: int, exploration: str = "epsilon",
-                       until_learned: bool = False, **world: Any) -> Table1Run:
+                       until_learned: bool = False, compiled: bool = True, **world: Any) -> Table1Run:
     """Train for ``episodes`` episodes (or ``until_learned``), running the greedy test before
-    training and after every episode until it passes, and once more at the end."""
+    training and after every episode until it passes, and once more at the end.  The episodes
+    run compiled (:class:`CompiledEpisodes`), or with ``compiled=False`` in the per-step loop
+    :func:`run_episode`: the same numbers."""
     env = gymnasium.wrappers.TimeLimit(RobotGoalSeekingDiscrete(n_states, n_actions, **world), MAX_STEPS)
-    test = GreedySuccess(RobotGoalSeekingDiscrete(n_states, n_actions, **world), GOAL_TEST_STARTS, TEST_STEPS)
+    test = (CompiledGreedySuccess if compiled else GreedySuccess)(
+        RobotGoalSeekingDiscrete(n_states, n_actions, **world), GOAL_TEST_STARTS, TEST_STEPS)
     agent = QLearning(env, alpha=ALPHA, gamma=GAMMA, seed=seed)
     env.reset(seed=seed)
     eps = epsilon_of(exploration, agent)
+    episode = CompiledEpisodes(agent, env, exploration) if compiled else lambda: run_episode(agent, env, eps)
 
     def passes() -> bool:
         return test.passes(agent.q_table.argmax(axis=1), _greedy(agent), LEARNED)
@@ -120,7 +288,7 @@ def train_and_evaluate(n_states: int, n_actions: int, seed: int, episodes: int, 
     learned = 0.0 if passes() else math.inf
     per_step = []
     for k in range(1, episodes + 1):
-        ret, steps = run_episode(agent, env, eps)
+        ret, steps = episode()
         per_step.append(ret / steps)
         if math.isinf(learned) and passes():
             learned = float(k)

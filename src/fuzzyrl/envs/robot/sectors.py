@@ -23,11 +23,11 @@ right) up.  Any other layout is a :class:`SectorGrid` built from its own edges.
 
 from __future__ import annotations
 
-import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from fuzzyrl.errors import ConfigError
@@ -52,6 +52,8 @@ class SectorGrid:
     ring_edges: tuple[float, ...]
     angle_edges: tuple[tuple[float, ...], ...]
     _offsets: tuple[int, ...] = field(init=False, repr=False, compare=False)
+    #: The layout as arrays for :func:`sector_index` (compiled loops index with it too).
+    arrays: tuple[np.ndarray, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if len(self.angle_edges) != len(self.ring_edges) + 1:
@@ -62,6 +64,10 @@ class SectorGrid:
                 raise ConfigError(f"SectorGrid: edges {edges} must increase")
         offsets = np.cumsum([0] + [len(a) + 1 for a in self.angle_edges])
         object.__setattr__(self, "_offsets", tuple(int(x) for x in offsets))
+        starts = np.cumsum([0] + [len(a) for a in self.angle_edges]).astype(np.int64)
+        flat = np.array([e for a in self.angle_edges for e in a], dtype=np.float64)
+        object.__setattr__(self, "arrays", (np.array(self.ring_edges, dtype=np.float64), flat, starts,
+                                            np.array(self._offsets, dtype=np.int64)))
 
     @property
     def n_states(self) -> int:
@@ -70,10 +76,7 @@ class SectorGrid:
     def index(self, e_pos: float, e_ang: float) -> int:
         """The state index of ``(E_pos, E_ang)``; an angle exactly on an edge goes to the
         ahead side (edges are closed towards 0)."""
-        ring = bisect.bisect_right(self.ring_edges, e_pos)
-        edges = self.angle_edges[ring]
-        k = bisect.bisect_right(edges, e_ang) if e_ang < 0 else bisect.bisect_left(edges, e_ang)
-        return self._offsets[ring] + k
+        return int(sector_index(*self.arrays, float(e_pos), float(e_ang)))
 
     def describe(self) -> list[str]:
         """One line per state: its ring and angle interval."""
@@ -85,6 +88,18 @@ class SectorGrid:
                 out.append(f"E_pos in [{rings[r]:g}, {rings[r + 1]:g}), "
                            f"E_ang in [{bounds[k]:.3f}, {bounds[k + 1]:.3f}]")
         return out
+
+
+@numba.njit(cache=True, nogil=True)
+def sector_index(ring_edges: np.ndarray, angle_edges: np.ndarray, angle_start: np.ndarray, offsets: np.ndarray,
+                 e_pos: float, e_ang: float) -> int:  # pragma: no cover - compiled
+    """:meth:`SectorGrid.index` over its :attr:`~SectorGrid.arrays`: the ring is the number of
+    ring edges ``≤ E_pos``; in it, the number of angle edges ``≤ E_ang`` for a negative angle,
+    ``< E_ang`` otherwise."""
+    ring = np.searchsorted(ring_edges, e_pos, side="right")
+    edges = angle_edges[angle_start[ring]:angle_start[ring + 1]]
+    k = np.searchsorted(edges, e_ang, side="right") if e_ang < 0 else np.searchsorted(edges, e_ang, side="left")
+    return offsets[ring] + k
 
 
 def sector_grid(n_states: int | Sequence[int]) -> SectorGrid:
