@@ -7,8 +7,9 @@ formula with the parameters as literals), one per rule (its antecedent as nested
 S-norm expressions), the weighted average unrolled over the consequents.  The arithmetic is
 the interpreter's, operation for operation and in the same order, so both give the same
 numbers bit for bit (tested); the compiler can then fold the constants, drop the dispatch
-and keep everything in registers.  Mamdani outputs still defuzzify with the interpreter's
-:func:`~fuzzyrl.fuzzy.kernels._mamdani_output`; only their rule firing is specialised.
+and keep everything in registers.  Mamdani outputs defuzzify with the interpreter's own
+:func:`~fuzzyrl.fuzzy.kernels._mamdani_output` (one implementation); only their rule firing
+is specialised.
 
 The generated source is written as a module into a cache directory (:func:`cache_dir`) and
 imported from there, so Numba caches its compiled kernels on disk like the package's own:
