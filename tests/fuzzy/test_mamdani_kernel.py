@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 from mamdani_oracle import mamdani_output
 from test_fcl import systems
 
-from fuzzyrl.fuzzy import CompiledSystem, LinguisticVariable, MamdaniSystem, compile_system
+from fuzzyrl.fuzzy import CompiledSystem, LinguisticVariable, MamdaniSystem, compile_system, infer
+from fuzzyrl.fuzzy.compiled import PARALLEL_MIN, SPECIALISE_AFTER
 from fuzzyrl.fuzzy.kernels import H_NCONS, H_NTOUT, H_RES, run_batch
 
 
@@ -65,3 +66,16 @@ def test_every_defuzzifier_on_a_nine_rule_system() -> None:
                     continue
                 comp = compile_system(system)
                 assert _same(comp.evaluate(X), comp.reference({"a": X[:, 0], "b": X[:, 1]})["r"][:, None])
+
+
+def test_a_large_mamdani_batch_on_threads_equals_the_reference() -> None:
+    """Plain ``infer`` runs a large Mamdani batch in one range per core on threads."""
+    a, b = (LinguisticVariable.uniform(n, 0.0, 1.0, ("L", "M", "H")) for n in ("a", "b"))
+    r = LinguisticVariable.uniform("r", 0.0, 1.0, ("L", "M", "H"))
+    rules = tuple(f"IF a IS {x} AND b IS {y} THEN r IS {('L', 'M', 'H')[(i + j) // 2]}"
+                  for i, x in enumerate(("L", "M", "H")) for j, y in enumerate(("L", "M", "H")))
+    system = MamdaniSystem((a, b), (r,), rules, resolution=101)
+    X = np.random.default_rng(4).uniform(0.0, 1.0, (2, max(PARALLEL_MIN, SPECIALISE_AFTER) + 7))
+    got = infer(system, {"a": X[0], "b": X[1]})["r"]
+    assert compile_system(system).specialised
+    assert _same(got, compile_system(system).reference({"a": X[0], "b": X[1]})["r"])

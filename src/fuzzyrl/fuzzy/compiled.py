@@ -15,7 +15,9 @@ evaluated many times, a kernel specialised on its rule table
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Mapping
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numba
@@ -99,6 +101,24 @@ SPECIALISE_MAX_RULES = 512
 PARALLEL_CHUNK = 2048
 
 _NO_STRENGTHS = np.empty((0, 0))
+_POOL: list[ThreadPoolExecutor] = []
+os.register_at_fork(after_in_child=_POOL.clear)  # a forked child has none of the pool's threads
+
+
+def _run_special(kernel: Callable[..., Any], xt: np.ndarray, ints: np.ndarray, floats: np.ndarray,
+                 wt: np.ndarray, yt: np.ndarray, threads: bool) -> None:
+    """``kernel`` over all samples; with ``threads`` (a Mamdani system's large batch: its
+    defuzzification is the work) in one contiguous range per core on threads (the kernels
+    release the GIL; the ranges are disjoint, so the numbers do not depend on the split)."""
+    n = yt.shape[1]
+    cores = os.cpu_count() or 1
+    if not threads or cores < 2 or n < PARALLEL_MIN:
+        kernel(xt, ints, floats, wt, yt, 0, n)
+        return
+    if not _POOL:
+        _POOL.append(ThreadPoolExecutor(cores, thread_name_prefix="fuzzyrl-infer"))
+    bounds = [n * i // cores for i in range(cores + 1)]
+    list(_POOL[0].map(lambda i: kernel(xt, ints, floats, wt, yt, bounds[i], bounds[i + 1]), range(cores)))
 _NUMBER = (float, int)
 
 
@@ -153,6 +173,7 @@ class CompiledSystem:
         #: :data:`SPECIALISE_AFTER`); ``False`` keeps the interpreter unless ``specialise()``.
         self.auto_specialise = self.n_rules <= SPECIALISE_MAX_RULES
         self._seen = 0
+        self._mamdani = int(ints[H_KIND]) == 0
         self._on_disk: dict[bool, bool] = {}
         #: Once specialised: ``single_call(inputs)`` evaluates one sample given as Python
         #: floats into a dict, with the checks of ``infer`` (anything else goes the general
@@ -208,7 +229,7 @@ class CompiledSystem:
         if kernels is not None:  # they take variables by rows: transpose in and out
             xt, yt = np.ascontiguousarray(X.T), np.empty((self.n_outputs, n))
             wt = np.empty((self.n_rules, n)) if W is not None else _NO_STRENGTHS
-            kernels[0](xt, self.ints, self.floats, wt, yt, 0, n)
+            _run_special(kernels[0], xt, self.ints, self.floats, wt, yt, self._mamdani)
             Y[:] = yt.T
             if W is not None:
                 W[:] = wt.T
@@ -316,7 +337,7 @@ class CompiledSystem:
             self.check(xt.T)
             yt = np.empty((self.n_outputs, n))
             wt = np.empty((self.n_rules, n)) if return_strengths else _NO_STRENGTHS
-            special[0](xt, self.ints, self.floats, wt, yt, 0, n)
+            _run_special(special[0], xt, self.ints, self.floats, wt, yt, self._mamdani)
             Y = yt.T  # noqa: N806
             W = np.ascontiguousarray(wt.T) if return_strengths else None  # noqa: N806
         else:
