@@ -274,18 +274,21 @@ def _module_name(code: str) -> str:
 
 def in_disk_cache(ints: np.ndarray, floats: np.ndarray, strengths: bool) -> bool:
     """Whether the kernels of :func:`specialised_kernels` for this system are loaded already or
-    sit compiled in Numba's disk cache (an index file beside their generated module holding the
-    same source), so that using them costs a load, not a compile."""
+    sit compiled in Numba's disk cache (their generated module holds the same source and
+    Numba's index of its ``single`` kernel exists, wherever ``NUMBA_CACHE_DIR`` puts it), so
+    that using them costs a load, not a compile.  Importing the module compiles nothing."""
     code = module_source(ints, floats, strengths, cache=True)
-    name = _module_name(code)
-    if name in sys.modules:
-        return True
     try:
-        directory = cache_dir()
-        path = directory / f"{name}.py"
-        return (path.is_file() and any((directory / "__pycache__").glob(f"{name}.*.nbi"))
-                and path.read_text(encoding="utf-8") == code)
-    except OSError:
+        module = sys.modules.get(_module_name(code))
+        if module is None:
+            path = cache_dir() / f"{_module_name(code)}.py"
+            if not path.is_file() or path.read_text(encoding="utf-8") != code:
+                return False
+            module = _load(code)
+        if module.single.signatures:  # compiled in this process
+            return True
+        return os.path.isfile(module.single._cache._cache_file._index_path)  # Numba's own locator
+    except (OSError, AttributeError):
         return False
 
 
