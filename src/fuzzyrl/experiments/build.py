@@ -26,13 +26,18 @@ if TYPE_CHECKING:
 
 
 def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
-    """The training env of ``cfg`` (with the fuzzy reward wrapper when configured)."""
+    """The training env of ``cfg``: the fuzzy reward wrapper when configured, then the
+    ``env.wrappers``, and :class:`~fuzzyrl.experiments.gym_checkpoint.EpisodeStart` around an
+    env that can only be checkpointed between episodes."""
     import fuzzyrl
+    from fuzzyrl.experiments.env_wrappers import apply_wrappers
+    from fuzzyrl.experiments.gym_checkpoint import EpisodeStart, needs_episode_start
 
     env = fuzzyrl.make(cfg.env["id"], **cfg.env["kwargs"])
     if with_reward and cfg.reward.get("kind") == "fuzzy":
-        env = _fuzzy_reward(env, cfg.reward)
-    return env
+        env = _fuzzy_reward(env, cfg.reward)  # inside the wrappers: it reads the env's own observation
+    env = apply_wrappers(env, cfg.env.get("wrappers", []))
+    return EpisodeStart(env) if needs_episode_start(env) else env  # checkpoints between episodes
 
 
 def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
@@ -107,8 +112,19 @@ def check_world(cfg: ExperimentConfig, env: Any, where: str) -> None:
     cls: Any = agent_class(name)
     check = getattr(cls, "check_spaces", None)
     if check is not None:
-        check(env.observation_space, env.action_space,
-              f"{where}: [agent] name = {name!r} with env.id = {cfg.env['id']!r}")  # fmt: skip
+        try:
+            check(env.observation_space, env.action_space,
+                  f"{where}: [agent] name = {name!r} with env.id = {cfg.env['id']!r}")  # fmt: skip
+        except ConfigError as exc:
+            from gymnasium import spaces
+
+            refusal = getattr(cls, "_space_refusal", None)
+            if not isinstance(env.observation_space, spaces.Box) or refusal is None or (
+                refusal(spaces.Discrete(2), env.action_space) is not None  # a Discrete state would not do either
+            ):
+                raise
+            raise ConfigError(f'{exc}; to discretise the Box, add [[env.wrappers]] kind = "discretize" with '
+                              "bins (or kind = \"fuzzy_partition\" with an FCL file)") from None  # fmt: skip
 
 
 def check_buildable(cfg: ExperimentConfig) -> int:

@@ -24,7 +24,9 @@ one is in place (:data:`KEEP` remain).
 The env's state is taken from public attributes: the unwrapped env's ``np_random`` generator
 state, its ``s`` (the tabular worlds' current state) and ``lastaction``, and every
 ``TimeLimit``'s ``_elapsed_steps``.  An env that offers ``get_state() -> dict`` and
-``set_state(dict)`` on its unwrapped object is snapshotted through those instead.  A
+``set_state(dict)`` on its unwrapped object is snapshotted through those instead.  Any other
+Gymnasium env is checkpointed between episodes only, through its generator
+(:mod:`fuzzyrl.experiments.gym_checkpoint`).  A
 checkpoint is untrusted input on resume: every value is checked against the env's spaces
 (:mod:`fuzzyrl.loadcheck`) and anything wrong is a SaveFileError.
 """
@@ -46,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.errors import ConfigError, FuzzyRLError, SaveFileError
-from fuzzyrl.experiments import store
+from fuzzyrl.experiments import gym_checkpoint, store
 from fuzzyrl.loadcheck import MAX_COUNT, Loaded
 from fuzzyrl.safefs import open_nofollow
 from fuzzyrl.savefile import DEFAULT_LIMITS, LoadLimits, parse_json
@@ -86,6 +88,8 @@ def env_state(env: Any) -> dict[str, Any]:
         last = getattr(u, "lastaction", None)
         state["s"] = int(u.s)
         state["lastaction"] = None if last is None else int(last)
+    elif gym_checkpoint.needs_episode_start(env):  # between episodes only: the reset is repeated
+        state.update(gym_checkpoint.episode_state(env))
     else:
         raise ConfigError(
             f"cannot checkpoint env {type(u).__name__}: it has no 's' attribute and no "
@@ -110,6 +114,11 @@ def restore_env_state(env: Any, state: Any, where: str | Path = "checkpoint") ->
             f"'env.elapsed_steps' = {elapsed!r:.60} does not fit the env's {len(limits)} TimeLimit wrapper(s)"
         )
     steps = [chk.integer(f"env.elapsed_steps[{i}]", n) for i, n in enumerate(elapsed)]  # reset: never None
+    if "episode_start" in state:
+        gym_checkpoint.restore_episode_state(env, state, chk)
+        if store.jsonable(u.np_random.bit_generator.state) != store.jsonable(gen.bit_generator.state):
+            raise chk.fail("repeating the env's reset does not give the generator state the checkpoint holds")
+        return
     if "custom" in state:
         if not hasattr(u, "set_state"):
             raise chk.fail(f"the checkpoint holds a custom env state; {type(u).__name__} has no set_state()")

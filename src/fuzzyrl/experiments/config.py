@@ -9,6 +9,7 @@ The format (every table but ``[env]``, ``[agent]`` and ``[budget]`` is optional)
     [env]
     id = "fuzzyrl/CliffWorld-v0"      # any id registered with Gymnasium
     kwargs = {}                       # passed to gymnasium.make (max_episode_steps too)
+    # wrappers = [{kind = "discretize", bins = 10}]   # Box → Discrete (experiments.env_wrappers)
 
     [agent]
     name = "sarsa"                    # a registered agent (q_learning, sarsa, expected_sarsa…)
@@ -29,7 +30,8 @@ The format (every table but ``[env]``, ``[agent]`` and ``[budget]`` is optional)
     [budget]
     steps = 20000                     # steps and/or episodes (the first reached ends a run)
     # episodes = 500
-    checkpoint_every = 5000           # steps between checkpoints
+    checkpoint_every = 5000           # steps between checkpoints (0: none); an env without
+                                      # get_state()/set_state() is saved when the episode ends
     fast_path = "auto"                # "auto", true or false (the compiled loop)
 
     [eval]
@@ -102,7 +104,7 @@ TOP_KEYS = (
     "sweep",
 )
 SECTION_KEYS: dict[str, tuple[str, ...]] = {
-    "env": ("id", "kwargs"),
+    "env": ("id", "kwargs", "wrappers"),
     "reward": ("kind", "fcl", "inputs", "mode", "output", "weight"),
     "budget": ("steps", "episodes", "checkpoint_every", "fast_path"),
     "eval": ("every", "episodes", "max_steps"),
@@ -386,7 +388,7 @@ def parse_config(
         name=name,
         description=description,
         seeds=_seeds(chk, raw_seeds),
-        env=_env(chk, chk.table(data, "env", required=True)),
+        env=_env(chk, chk.table(data, "env", required=True), base),
         agent=_agent(chk, chk.table(data, "agent", required=True), base),
         reward=_reward(chk, chk.table(data, "reward"), base),
         budget=_budget(chk, chk.table(data, "budget", required=True)),
@@ -433,7 +435,7 @@ def _seeds(chk: _Checker, value: Any) -> list[int]:
     return seeds
 
 
-def _env(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
+def _env(chk: _Checker, t: dict[str, Any], base: Path | None = None) -> dict[str, Any]:
     chk.keys(t, SECTION_KEYS["env"], "env.")
     if "id" not in t:
         raise chk.fail("the key 'env.id' is missing; e.g. id = \"fuzzyrl/CliffWorld-v0\"")
@@ -442,7 +444,12 @@ def _env(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
         raise chk.fail(f"'env.kwargs' = {kwargs!r} must be a table")
     env_id = chk.string("env.id", t["id"])
     check_env_kwargs(chk, env_id, kwargs)
-    return {"id": env_id, "kwargs": dict(kwargs)}
+    out = {"id": env_id, "kwargs": dict(kwargs)}
+    if "wrappers" in t:  # only when given: the resolved config of other runs stays as it was
+        from fuzzyrl.experiments.env_wrappers import check_wrappers
+
+        out["wrappers"] = check_wrappers(chk, t["wrappers"], base or Path.cwd())
+    return out
 
 
 _SIMPLE = (bool, int, float, str)
@@ -660,7 +667,7 @@ def _budget(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
     steps = None if "steps" not in t else chk.integer("budget.steps", t["steps"], 1)
     episodes = None if "episodes" not in t else chk.integer("budget.episodes", t["episodes"], 1)
     default_every = min(steps, 10_000) if steps is not None else 10_000
-    every = chk.integer("budget.checkpoint_every", t.get("checkpoint_every", default_every), 1)
+    every = chk.integer("budget.checkpoint_every", t.get("checkpoint_every", default_every), 0)  # 0: none
     fast = t.get("fast_path", "auto")
     if fast not in ("auto", True, False):
         raise chk.fail(f"'budget.fast_path' = {fast!r} is not allowed; use \"auto\", true or false")

@@ -185,7 +185,7 @@ def estimate(configs: list[Any], agent_size: int) -> Estimate:
         evals += n * eval_steps(cfg, per_run)
         planning += n * planning_updates(cfg, per_run)
         episodes = per_run if cfg.budget["episodes"] is None else min(per_run, int(cfg.budget["episodes"]))
-        every = min(cfg.budget["checkpoint_every"], cfg.eval["every"] or cfg.budget["checkpoint_every"])
+        every = min([e for e in (cfg.budget["checkpoint_every"], cfg.eval["every"]) if e > 0] or [per_run])
         rows = math.ceil(per_run / every) + 1
         steps += n * per_run
         disk += n * (RUN_OVERHEAD + 4 * agent_size + EPISODE_BYTES * episodes + ROW_BYTES * rows)

@@ -45,12 +45,14 @@ from fuzzyrl.errors import NonFiniteError, SaveFileError
 from fuzzyrl.experiments import checkpoint, store
 from fuzzyrl.experiments.build import build_agent, build_env, learn_options
 from fuzzyrl.experiments.config import ExperimentConfig
+from fuzzyrl.experiments.gym_checkpoint import at_episode_start
 
 Progress = Callable[[str, int], None]
 SUMMARY = "summary.json"
 METRICS_CSV = "metrics.csv"
 METRICS_PARQUET = "metrics.parquet"
 AGENT = "agent.zip"
+UNLIMITED = 2**62
 
 
 def log_line(run_id: str, message: str, quiet: bool = False) -> None:
@@ -131,7 +133,7 @@ class _Budget:
         )
 
     def next_boundary(self, t: int) -> int:
-        cands = [(t // self.every + 1) * self.every]
+        cands = [(t // self.every + 1) * self.every] if self.every > 0 else [UNLIMITED]
         if self.eval_every > 0:
             cands.append((t // self.eval_every + 1) * self.eval_every)
         if self.steps is not None:
@@ -203,16 +205,26 @@ def _learn_loop(
     budget: _Budget, path_kw: dict[str, Any], events: Any, progress: Progress | None,
 ) -> None:  # fmt: skip
     """Learn chunk by chunk to the budget: a metric row after each chunk (evaluated when
-    due), a checkpoint every ``checkpoint_every`` steps and at the end."""
+    due), a checkpoint every ``checkpoint_every`` steps (none when 0) and at the end.  An env
+    that can only be saved between episodes (:mod:`fuzzyrl.experiments.gym_checkpoint`) has
+    its checkpoint when the episode in progress ends: the chunk after a due checkpoint also
+    stops there (no metric row), the same in a resumed run as in an uninterrupted one."""
+    pending = False  # a checkpoint is due, waiting for the episode to end
     while not budget.done(agent):
         t0, n_episodes = agent.num_timesteps, len(agent.episode_returns)
         target = budget.next_boundary(t0)
-        agent.learn(
-            total_timesteps=target - t0, total_episodes=budget.episodes_left(agent), **path_kw
-        )
+        episodes_left = budget.episodes_left(agent)
+        if pending:
+            episodes_left = 1 if episodes_left is None else min(episodes_left, 1)
+        agent.learn(total_timesteps=target - t0, total_episodes=episodes_left, **path_kw)
         t = agent.num_timesteps
         check_finite(agent, t0, n_episodes, _reward_source(cfg))
         finished = budget.done(agent)
+        if pending and not finished and t != target:  # the episode ended before the boundary: the checkpoint
+            checkpoint.save(Path(task.folder), agent, env, log, rows)
+            pending = False
+            _report(task, progress, t - t0)
+            continue
         due = finished or (budget.eval_every > 0 and t % budget.eval_every == 0)
         ev = None
         if due and "eval_return" in cfg.metrics["record"]:
@@ -227,12 +239,19 @@ def _learn_loop(
         _check_row(rows[-1], t)
         if events is not None:
             events.scalars(t, {f"fuzzyrl/{k}": v for k, v in rows[-1].items() if k != "timesteps"})
-        if finished or t % budget.every == 0:
-            checkpoint.save(Path(task.folder), agent, env, log, rows)
-        if progress is not None:
-            progress(task.run_id, t - t0)
-        if task.parent_pid is not None and os.getppid() != task.parent_pid:
-            os._exit(1)  # the driver died (e.g. kill -9): stop, the checkpoint is on disk
+        if budget.every > 0 and (pending or finished or t % budget.every == 0):
+            pending = not at_episode_start(env)
+            if not pending:
+                checkpoint.save(Path(task.folder), agent, env, log, rows)
+        _report(task, progress, t - t0)
+
+
+def _report(task: RunTask, progress: Progress | None, steps: int) -> None:
+    """Report ``steps`` more to ``progress``; stop when the driver died."""
+    if progress is not None:
+        progress(task.run_id, steps)
+    if task.parent_pid is not None and os.getppid() != task.parent_pid:
+        os._exit(1)  # the driver died (e.g. kill -9): stop, the checkpoint is on disk
 
 
 def held_arrays(agent: Any) -> list[tuple[str, np.ndarray]]:
