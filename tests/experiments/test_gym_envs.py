@@ -10,6 +10,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.envs.classic_control import CartPoleEnv
 from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -319,3 +320,41 @@ def test_tabular_learner_on_a_raw_box_is_refused_naming_the_wrapper_fix(write_co
     proc = run_cli("run", str(cfg), "--out", str(cfg.parent / "out"), "--quiet")
     assert proc.returncode == 2
     assert "is not finite" in proc.stderr and "discretize" in proc.stderr
+
+
+# --------------------------------------------------------------------------- get_state / set_state
+class SavableCartPole(CartPoleEnv):
+    """The documented way to checkpoint an env at any step (docs/EXPERIMENTS.md)."""
+
+    def get_state(self):
+        return {"state": np.asarray(self.state).tolist(), "steps_beyond_terminated": self.steps_beyond_terminated}
+
+    def set_state(self, state):
+        self.state = np.asarray(state["state"], dtype=np.float64)
+        self.steps_beyond_terminated = state["steps_beyond_terminated"]
+
+
+def test_an_env_with_get_state_is_checkpointed_mid_episode_and_resumes_identically(tmp_path):
+    import tomllib
+
+    if "fuzzyrl-test/SavableCartPole-v0" not in gym.registry:
+        gym.register("fuzzyrl-test/SavableCartPole-v0", entry_point=SavableCartPole, max_episode_steps=500)
+    text = _cartpole(3000, 250).replace('id = "CartPole-v1"', 'id = "fuzzyrl-test/SavableCartPole-v0"')
+    cfg = parse_config(tomllib.loads(text), "exp.toml", base_dir=tmp_path)
+    ref = tmp_path / "ref"
+    run_task(RunTask(cfg.to_dict(), 0, str(ref), "t/seed=0", quiet=True))
+    folder = tmp_path / "stopped"
+    seen: list[int] = []
+
+    def stop(run_id: str, steps: int) -> None:
+        seen.extend(int(p.name.split("-")[1]) for p in (folder / "checkpoints").glob("ckpt-*"))
+        if len(set(seen)) >= 3:
+            raise _Stop
+
+    task = RunTask(cfg.to_dict(), 0, str(folder), "t/seed=0", quiet=True)
+    with pytest.raises(_Stop):
+        run_task(task, progress=stop)
+    assert sorted(set(seen)) == [250, 500, 750]  # at every multiple: mid-episode
+    task.resume = True
+    run_task(task)
+    assert run_outputs(folder) == run_outputs(ref)

@@ -45,6 +45,8 @@ def make(env_id: str, **kwargs: Any) -> gymnasium.Env[Any, Any]:
     """Build a registered world; an unknown id raises a ConfigError naming the known ones."""
     if not isinstance(env_id, str):
         raise ConfigError(f"env id {env_id!r} is not a string; known ids: {', '.join(registered_ids())}")
+    if ":" in env_id:  # "module:Id-v0": Gymnasium imports the module, which registers the id
+        return gymnasium.make(env_id, **kwargs)
     if env_id not in gymnasium.registry:
         candidates = [env_id if "/" in env_id else f"{NAMESPACE}/{env_id}"]
         found = [c for c in candidates if c in gymnasium.registry]
