@@ -243,7 +243,13 @@ def cmd_results(args: argparse.Namespace) -> int:
             path = res.plot_compare(runs, args.plot, x=args.x, y=args.y, smooth=args.smooth)
             out.print(f"figure: {path}")
         return 0
-    out.print(res.list_table(res.find_runs(args.root)))
+    from fuzzyrl.experiments.reproduced import find_reproductions, reproductions_table
+
+    runs, reproduced = res.find_runs(args.root), find_reproductions(args.root)
+    if runs or not reproduced:
+        out.print(res.list_table(runs))
+    if reproduced:  # what `fuzzyrl reproduce` wrote: NAME/results.json
+        out.print(reproductions_table(reproduced))
     return 0
 
 

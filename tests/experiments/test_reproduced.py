@@ -1,0 +1,51 @@
+"""``fuzzyrl results`` lists what ``fuzzyrl reproduce`` wrote beside the experiment runs."""
+
+from __future__ import annotations
+
+import json
+
+from fuzzyrl.experiments.cli import main
+from fuzzyrl.experiments.reproduced import find_reproductions
+from fuzzyrl.reproductions.base import REPRODUCTIONS, Comparison, Findings, reproduction, run_registered
+
+from .conftest import config_text
+
+
+def _tiny(ctx):
+    return Findings(
+        {"x": 1.0},
+        [
+            Comparison("a claim that holds", 1, 1, agrees=True),
+            Comparison("a claim that fails", 1, 2, agrees=False),
+            Comparison("a claim left open", 1, None, agrees=None),
+            Comparison("by construction", 0, 0, agrees=True, kind="sanity"),
+            Comparison("a behaviour", "-", "-", kind="demo"),
+        ],
+    )
+
+
+def test_results_lists_reproductions_beside_runs(tmp_path, capsys, monkeypatch):
+    root = tmp_path / "runs"
+    exp = tmp_path / "t.toml"
+    exp.write_text(config_text(name="cliff-t", seeds="[0]", steps=500, every=500))
+    assert main(["run", str(exp), "--out", str(root), "--quiet", "--workers", "1"]) == 0
+    reproduction("tiny-test", "A tiny reproduction", "rl_survey", "§0")(_tiny)
+    try:
+        run_registered("tiny-test", root, quiet=True)  # the writer `fuzzyrl reproduce` uses
+    finally:
+        REPRODUCTIONS.pop("tiny-test")
+    (root / "broken").mkdir()
+    (root / "broken" / "results.json").write_text("{not json")  # not listed, no crash
+    found = find_reproductions(root)
+    assert [r.id for r in found] == ["tiny-test"]
+    counts = found[0].outcomes()
+    assert (counts["agrees"], counts["disagrees"], counts["inconclusive"]) == (1, 1, 1)
+    assert (counts["sanity"], counts["demo"]) == (1, 1)
+    monkeypatch.setenv("COLUMNS", "250")
+    assert main(["results", "--root", str(root)]) == 0
+    out = capsys.readouterr().out
+    assert "cliff-t" in out and "complete" in out  # the experiment run
+    line = next(ln for ln in out.splitlines() if "tiny-test" in ln)
+    cells = [c.strip() for c in line.strip("│ ").split("│")]
+    assert cells[:8] == ["tiny-test", "A tiny reproduction", "rl_survey", "quick", "1", "1", "1", "1 demo, 1 sanity"]
+    assert json.loads((root / "tiny-test" / "results.json").read_text())["reproduction"]["name"] == "tiny-test"
