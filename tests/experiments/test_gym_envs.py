@@ -358,3 +358,51 @@ def test_an_env_with_get_state_is_checkpointed_mid_episode_and_resumes_identical
     task.resume = True
     run_task(task)
     assert run_outputs(folder) == run_outputs(ref)
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "message"),
+    [
+        (("np_random_before_reset", "state", "state"), 12345, "does not give the generator state"),
+        (("np_random_before_reset", "bit_generator"), "Mersenne", "bit generator 'Mersenne' is not one of"),
+        (("seed",), "zero", "'env.episode_start.seed'"),
+        ((), {"seed": None}, "has the entries"),
+    ],
+)
+def test_a_tampered_episode_start_is_refused_and_the_previous_checkpoint_used(tmp_path, path, value, message):
+    cfg = parse_config(_mountaincar(every=200), "mc.toml", base_dir=tmp_path)
+    ref = tmp_path / "ref"
+    run_task(RunTask(cfg.to_dict(), 3, str(ref), "mc/seed=3", quiet=True))
+    folder = tmp_path / "stopped"
+
+    def stop(run_id: str, steps: int) -> None:
+        if len(list((folder / "checkpoints").glob("ckpt-*"))) >= 2:
+            raise _Stop
+
+    task = RunTask(cfg.to_dict(), 3, str(folder), "mc/seed=3", quiet=True)
+    with pytest.raises(_Stop):
+        run_task(task, progress=stop)
+    newest = sorted((folder / "checkpoints").glob("ckpt-*"))[-1] / "state.json"
+    doc = json.loads(newest.read_text())
+    node = doc["env"]
+    if path:
+        for key in ["episode_start", *path[:-1]]:
+            node = node[key]
+        node[path[-1]] = value
+    else:
+        node["episode_start"] = value
+    newest.write_text(json.dumps(doc))
+    said: list[str] = []
+    from fuzzyrl.experiments import checkpoint
+    from fuzzyrl.experiments.build import build_env
+    from fuzzyrl.experiments.runner import _checkpoint_loader
+
+    env = build_env(cfg)
+    env.reset(seed=0)
+    log = checkpoint.RunLog(folder)
+    got = checkpoint.resume(folder, env, _checkpoint_loader(cfg, env, 3), log, said.append)
+    assert got is not None and got.checkpoint.path.name != newest.parent.name
+    assert len(said) == 1 and message in said[0] and "trying the previous one" in said[0], said
+    task.resume = True
+    run_task(task)
+    assert run_outputs(folder) == run_outputs(ref)
