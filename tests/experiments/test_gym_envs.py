@@ -406,3 +406,32 @@ def test_a_tampered_episode_start_is_refused_and_the_previous_checkpoint_used(tm
     task.resume = True
     run_task(task)
     assert run_outputs(folder) == run_outputs(ref)
+
+
+_VALUES = st.one_of(
+    st.integers(-3, 40), st.floats(allow_nan=True), st.text(max_size=5), st.booleans(),
+    st.lists(st.one_of(st.integers(-2, 8), st.floats(-5, 5), st.text(max_size=2)), max_size=5),
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.dictionaries(st.sampled_from(["kind", "bins", "low", "high", "fcl", "bin"]), _VALUES, max_size=4)
+                | st.fixed_dictionaries({"kind": st.sampled_from(["discretize", "fuzzy_partition"])},
+                                        optional={"bins": _VALUES, "low": _VALUES, "high": _VALUES, "fcl": _VALUES}),
+                max_size=2))
+def test_any_wrappers_table_is_accepted_or_a_config_error(wrappers):
+    import tomllib
+
+    data = tomllib.loads(_cartpole(300, 100))
+    data["env"]["wrappers"] = wrappers
+    try:
+        cfg = parse_config(data, "exp.toml", base_dir=EXAMPLES)
+    except ConfigError as exc:
+        assert "\n" not in str(exc) and str(exc).startswith("exp.toml")
+    else:
+        assert cfg.env["wrappers"]
+
+
+def test_too_many_states_are_refused_before_a_table_is_allocated():
+    with pytest.raises(ConfigError, match=r"40 × 40 × 40 × 40 = 2,560,000 states is over the limit of 1,000,000"):
+        DiscretizeObservation(gym.make("CartPole-v1"), 40, LOW, HIGH)

@@ -30,7 +30,7 @@ from fuzzyrl.errors import ConfigError
 __all__ = ["DiscretizeObservation", "FuzzyPartitionObservation", "MAX_STATES"]
 
 #: the most states a discretising wrapper may produce (a tabular learner allocates a table of them)
-MAX_STATES = 10_000_000
+MAX_STATES = 1_000_000
 
 
 def _box(env: gym.Env[Any, Any], where: str) -> spaces.Box:
