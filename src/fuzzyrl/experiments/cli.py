@@ -274,7 +274,7 @@ def add_parsers(subparsers: Any) -> None:
     sweep.set_defaults(func=_guard("sweep", cmd_sweep))
     res = subparsers.add_parser(
         "results",
-        help="list runs in the results store, or compare some",
+        help="list runs in the results store (and what fuzzyrl reproduce wrote there), or compare some",
         description="List the runs under --root, or compare runs side by side with --compare.",
     )
     res.add_argument("--root", type=Path, default=Path("runs"), help="results root (default: runs)")
