@@ -243,7 +243,13 @@ def cmd_results(args: argparse.Namespace) -> int:
             path = res.plot_compare(runs, args.plot, x=args.x, y=args.y, smooth=args.smooth)
             out.print(f"figure: {path}")
         return 0
-    out.print(res.list_table(res.find_runs(args.root)))
+    from fuzzyrl.experiments.reproduced import find_reproductions, reproductions_table
+
+    runs, reproduced = res.find_runs(args.root), find_reproductions(args.root)
+    if runs or not reproduced:
+        out.print(res.list_table(runs))
+    if reproduced:  # what `fuzzyrl reproduce` wrote: NAME/results.json
+        out.print(reproductions_table(reproduced))
     return 0
 
 
@@ -268,7 +274,7 @@ def add_parsers(subparsers: Any) -> None:
     sweep.set_defaults(func=_guard("sweep", cmd_sweep))
     res = subparsers.add_parser(
         "results",
-        help="list runs in the results store, or compare some",
+        help="list runs in the results store (and what fuzzyrl reproduce wrote there), or compare some",
         description="List the runs under --root, or compare runs side by side with --compare.",
     )
     res.add_argument("--root", type=Path, default=Path("runs"), help="results root (default: runs)")
