@@ -147,14 +147,18 @@ def test_any_mutation_of_a_store_file_lists_or_skips(store, tmp_path_factory, da
 
 @pytest.mark.parametrize("damage", [b"timesteps,mean_return_last_k\n1000,abc\n", b"timesteps,episodes\n1000\n",
                                     bytes(range(256)), b"timesteps,mean_return_last_k\n1000,-inf\n"])
-def test_compare_plot_skips_a_damaged_metrics_file(store, tmp_path, capsys, damage):
-    """Before: float('abc'), a short row or bad UTF-8 in one seed's metrics.csv was a traceback."""
+@pytest.mark.parametrize("metric", ["mean_return_last_k", "eval_return"])
+def test_compare_plot_skips_a_damaged_metrics_file(store, tmp_path, capsys, damage, metric):
+    """Before: float('abc'), a short row or bad UTF-8 in one seed's metrics.csv was a traceback.
+    The return metric is drawn per episode from episodes.json, the others from metrics.csv:
+    damage either and the seed is named and left out."""
     root = tmp_path / "runs"
     shutil.copytree(store, root)
-    (root / "a" / "seed-0" / "metrics.csv").write_bytes(damage)
+    name = "episodes.json" if metric == "mean_return_last_k" else "metrics.csv"
+    (root / "a" / "seed-0" / name).write_bytes(damage)
     png = tmp_path / "cmp.png"
     capsys.readouterr()
-    code = main(["results", "--root", str(root), "--compare", "a", "b", "--plot", str(png)])
+    code = main(["results", "--root", str(root), "--compare", "a", "b", "--plot", str(png), "--y", metric])
     err = capsys.readouterr().err
     assert code == 0 and png.stat().st_size > 1000, err
     assert "skipping" in err and "a/seed-0" in err and "Traceback" not in err

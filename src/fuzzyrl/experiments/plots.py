@@ -15,7 +15,7 @@ fuzzy reward.  Every reproduction and ``fuzzyrl results`` draws through these fu
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -244,6 +244,9 @@ def figure_axes(**kwargs: Any) -> tuple[Any, Any]:
 
 # ----------------------------------------------------------------------------- per episode
 
+#: the largest ``episodes.json`` a figure reads (two numbers per episode: ~10⁷ episodes)
+EPISODES_MAX_BYTES = 512 * 2**20
+
 #: the metric whose curves are drawn per episode from ``episodes.json`` (the others per row)
 PER_EPISODE_METRIC = "mean_return_last_k"
 
@@ -260,30 +263,46 @@ def return_label(reward: Mapping[str, Any] | None) -> str:
     return f"training return (shaped: env reward + {r.get('weight', 1.0)} × fuzzy reward)"
 
 
-def episode_series(seed_folder: Path, x: str = "episodes") -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def episode_series(
+    seed_folder: Path, x: str = "episodes", warn: Callable[[str, str], None] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """``(x, returns, lengths)`` of one seed's ``episodes.json`` (``x``: episode number, or the
-    step at which each episode ended); ``None`` when the file is missing or unreadable."""
-    import json
+    step at which each episode ended); ``None`` when the file is missing, and ``None`` reported
+    to ``warn(folder, reason)`` when it is not a bounded regular file of two equal-length
+    numeric lists (the reader of the results store's documents)."""
+    from fuzzyrl.errors import SaveFileError
+    from fuzzyrl.savefile import parse_json, read_regular_file
 
+    path = Path(seed_folder) / "episodes.json"
+    if not path.exists():
+        return None
     try:
-        doc = json.loads((Path(seed_folder) / "episodes.json").read_text(encoding="utf-8"))
+        doc = parse_json(read_regular_file(path, EPISODES_MAX_BYTES, "episode record"), str(path))
+        if not isinstance(doc, dict):
+            raise SaveFileError(f"{path} is not a JSON object")
         returns = np.asarray(doc["returns"], dtype=np.float64)
         lengths = np.asarray(doc["lengths"], dtype=np.float64)
-    except (OSError, ValueError, KeyError, TypeError):
+        if returns.ndim != 1 or returns.shape != lengths.shape or not np.isfinite(returns).all():
+            raise SaveFileError(f"{path}: 'returns' and 'lengths' are not equal-length lists of finite numbers")
+    except (OSError, ValueError, KeyError, TypeError, SaveFileError) as exc:
+        if warn is not None:
+            warn(Path(seed_folder).as_posix(), str(exc))
         return None
-    if returns.ndim != 1 or returns.shape != lengths.shape or returns.size == 0:
+    if returns.size == 0:
         return None
     xs = np.cumsum(lengths) if x == "timesteps" else np.arange(1, returns.size + 1, dtype=np.float64)
     return xs, returns, lengths
 
 
 def episode_curves(
-    seed_folders: Sequence[Path], window: int, x: str = "episodes", max_points: int = 2000
+    seed_folders: Sequence[Path], window: int, x: str = "episodes", max_points: int = 2000,
+    warn: Callable[[str, str], None] | None = None,
 ) -> tuple[np.ndarray, np.ndarray] | None:
     """Each seed's mean return of the last ``window`` episodes at every episode (the runner's
     ``mean_return_last_k``, at every episode rather than at every metric row), aligned on one
-    grid of at most ``max_points`` points (:func:`align_runs`); ``None`` without episodes."""
-    runs = [s for s in (episode_series(f, x) for f in seed_folders) if s is not None]
+    grid of at most ``max_points`` points (:func:`align_runs`); ``None`` without episodes.
+    Unreadable seeds are left out and reported to ``warn``."""
+    runs = [s for s in (episode_series(f, x, warn) for f in seed_folders) if s is not None]
     if not runs:
         return None
     xs = [r[0] for r in runs]
@@ -302,6 +321,7 @@ def plot_episode_returns(
     extra: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
     title: str = "",
     smooth: int = 1,
+    warn: Callable[[str, str], None] | None = None,
 ) -> Path | None:
     """Per-episode learning curves from each seed folder's ``episodes.json``: the mean over
     seeds of the mean return of the last ``window`` episodes, with its bootstrap band; the
@@ -310,7 +330,7 @@ def plot_episode_returns(
     rows).  ``None`` when no seed has episodes."""
     xy: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for label, folders in curves.items():
-        got = episode_curves(folders, window, x)
+        got = episode_curves(folders, window, x, warn=warn)
         if got is not None and got[1].size:
             xy[label] = got
     if not xy:

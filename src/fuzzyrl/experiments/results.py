@@ -315,7 +315,8 @@ def plot_compare(
         kinds = {str(c.get("reward", {}).get("kind", "env")) for c in cfgs}
         reward = cfgs[0].get("reward") if len(kinds) == 1 else {"kind": "mixed"}
         seeds = {r.id: sorted(p for p in r.path.glob("seed-*") if p.is_dir()) for r in runs}
-        drawn = plot_episode_returns(seeds, path, window=window, x=x, reward=reward, title="comparison", smooth=smooth)
+        drawn = plot_episode_returns(seeds, path, window=window, x=x, reward=reward, title="comparison",
+                                     smooth=smooth, warn=warn_skipped)
         if drawn is not None:
             return drawn
     curves = {}
