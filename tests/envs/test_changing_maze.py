@@ -9,7 +9,7 @@ import pytest
 import fuzzyrl  # noqa: F401
 from fuzzyrl.envs.grid.changing_maze import BlockingMaze, ChangingMaze, ShortcutMaze
 from fuzzyrl.envs.grid.maze import DOWN, LEFT, RIGHT, UP, MazeWorld
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ConfigError, SaveFileError
 from fuzzyrl.experiments.checkpoint import env_state, restore_env_state
 
 
@@ -75,9 +75,9 @@ def test_state_round_trip_and_checkpoint() -> None:
     assert (v.s, v.total_steps, v.layout) == (u.s, u.total_steps, u.layout)
     assert np.array_equal(v.tables.next_state, u.layout_tables[1].next_state)
     assert [env.step(a)[0] for a in [LEFT] * 5] == [other.step(a)[0] for a in [LEFT] * 5]
-    with pytest.raises(ConfigError, match="keys"):
+    with pytest.raises(SaveFileError, match="'lastaction' is missing"):
         v.set_state({"s": 0})
-    with pytest.raises(ConfigError, match="layout"):
+    with pytest.raises(SaveFileError, match=r"'layout' = 2 is outside \[0, 1\]"):
         v.set_state({"s": 0, "lastaction": None, "total_steps": 0, "layout": 2})
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fuzzyrl.envs.perception import GRAB, NORTH, WEST, AliasingWorld, FixedPerception
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ConfigError, SaveFileError
 
 
 def _world(agent, objects, target):  # type: ignore[no-untyped-def]
@@ -77,7 +77,7 @@ def test_a_state_with_the_agent_on_an_object_round_trips() -> None:
 def test_a_refused_state_leaves_the_world_as_it_was() -> None:
     a, _ = _world((1, 1), [(2, 2), (3, 3)], 1)
     before = a.get_state()
-    with pytest.raises(ConfigError, match="share a cell"):
+    with pytest.raises(SaveFileError, match="share a cell"):
         a.set_state({"agent": [0, 0], "objects": [[2, 2], [2, 2]], "target": 0})
     assert a.get_state() == before
     with pytest.raises(ConfigError, match="agent .* share a cell"):  # a reset never starts on an object

@@ -23,8 +23,10 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.state_checks import COUNT, Int, Maybe, Real, Record, Seq, checked
 from fuzzyrl.envs.tabular import Outcome, TabularEnv, TransitionTables
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.loadcheck import Loaded
 
 BAR_W, BAR_H = 24, 96  # pixels of one arm's bar in rgb_array pictures
 CELL = 24  # pixels of one input component in the associative task's pictures
@@ -187,20 +189,22 @@ class BernoulliBandit(TabularEnv):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore what :meth:`get_state` returned (every value checked: a ConfigError)."""
-        where = f"{type(self).__name__}.set_state"
-        pulls = v.check_int("pulls", state["pulls"], 0, where=where)
-        last = _last_action(state, self.n_arms, where)
-        reward = _last_reward(state, where)
-        counts = [v.check_int("counts", c, 0, where=where) for c in state["counts"]]
-        wins = [v.check_int("successes", c, 0, where=where) for c in state["successes"]]
-        fits = len(counts) == len(wins) == self.n_arms and all(w <= c for w, c in zip(wins, counts, strict=True))
-        if not fits:
-            raise ConfigError(f"{where}: counts/successes {counts}/{wins} do not fit {self.n_arms} arms")
-        self.pulls = pulls
+        """Restore what :meth:`get_state` returned (every value checked first: a SaveFileError)."""
+        where = f"{type(self).__name__} state"
+        n = self.n_arms
+        d = checked(where, state, Record({
+            "pulls": COUNT, "lastaction": Maybe(Int(0, n - 1)), "last_reward": Maybe(Real(0.0, 1.0)),
+            "counts": Seq(COUNT, length=n), "successes": Seq(COUNT, length=n)}))  # fmt: skip
+        counts, wins = d["counts"], d["successes"]
+        for k in range(n):
+            if wins[k] > counts[k]:
+                raise Loaded(where).fail(f"'successes[{k}]' = {wins[k]} is more than 'counts[{k}]' = {counts[k]}")
+        if sum(counts) != d["pulls"]:
+            raise Loaded(where).fail(f"'counts' add up to {sum(counts)} pulls, 'pulls' = {d['pulls']}")
+        self.pulls = d["pulls"]
         switched = self.switch_at is not None and self.pulls >= self.switch_at
         self._use(self._tables_after if switched else self._tables_before)
-        self.lastaction, self.last_reward = last, reward
+        self.lastaction, self.last_reward = d["lastaction"], d["last_reward"]
         self.counts[:] = counts
         self.successes[:] = wins
 
@@ -365,11 +369,11 @@ class AssociativeBandit(TabularEnv):
         return {"s": int(self.s), "lastaction": self.lastaction, "last_reward": self.last_reward}
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore what :meth:`get_state` returned (every value checked: a ConfigError)."""
-        where = f"{type(self).__name__}.set_state"
-        s = v.check_int("s", state["s"], 0, self.patterns.shape[0] - 1, where=where)
-        last = _last_action(state, int(self.success.shape[1]), where)
-        self.s, self.lastaction, self.last_reward = s, last, _last_reward(state, where)
+        """Restore what :meth:`get_state` returned (every value checked first: a SaveFileError)."""
+        d = checked(f"{type(self).__name__} state", state, Record({
+            "s": Int(0, self.patterns.shape[0] - 1), "lastaction": Maybe(Int(0, int(self.success.shape[1]) - 1)),
+            "last_reward": Maybe(Real(0.0, 1.0))}))  # fmt: skip
+        self.s, self.lastaction, self.last_reward = d["s"], d["lastaction"], d["last_reward"]
 
     def render(self) -> Any:
         if self.render_mode is None:
@@ -388,12 +392,3 @@ class AssociativeBandit(TabularEnv):
             img[2:-2, self.n_inputs * CELL + 2 : -2] = colour
         return self.present(img)
 
-
-def _last_action(state: dict[str, Any], n: int, where: str) -> int | None:
-    last = state["lastaction"]
-    return None if last is None else v.check_int("lastaction", last, 0, n - 1, where=where)
-
-
-def _last_reward(state: dict[str, Any], where: str) -> float | None:
-    r = state["last_reward"]
-    return None if r is None else v.as_finite_float("last_reward", r, where)

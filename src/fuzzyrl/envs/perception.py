@@ -17,8 +17,10 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.state_checks import Int, Items, Record, Seq, checked
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.loadcheck import Loaded
 
 NORTH, EAST, SOUTH, WEST, GRAB = 0, 1, 2, 3, 4
 MOVES = ((-1, 0), (0, 1), (1, 0), (0, -1), (0, 0))
@@ -226,11 +228,17 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         return {"agent": list(self.agent), "objects": [list(o) for o in self.objects], "target": self.target}
 
     def set_state(self, state: dict[str, Any]) -> None:
-        try:
-            world = {"agent": state["agent"], "objects": state["objects"], "target": state["target"]}
-            self._apply_options(world, where="AliasingWorld.set_state", agent_on_object=True)
-        except (KeyError, TypeError) as exc:
-            raise ConfigError(f"AliasingWorld.set_state: {state!r} is not a world state ({exc})") from None
+        """Restore :meth:`get_state` (every value checked first: a SaveFileError naming it); the
+        agent may stand on an object (play puts it there before a grab), objects have cells
+        of their own."""
+        where = "AliasingWorld state"
+        cell = Items((Int(0, self.height - 1), Int(0, self.width - 1)))
+        d = checked(where, state, Record({"agent": cell, "objects": Seq(cell, length=self.n_objects),
+                                          "target": Int(0, self.n_objects - 1)}))  # fmt: skip
+        objects = [tuple(o) for o in d["objects"]]
+        if len(set(objects)) != len(objects):
+            raise Loaded(where).fail(f"'objects' = {d['objects']} share a cell")
+        self.agent, self.objects, self.target = tuple(d["agent"]), objects, d["target"]
 
     # ------------------------------------------------------------------ pictures
     def render(self) -> Any:

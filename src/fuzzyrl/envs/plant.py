@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.state_checks import COUNT, Int, Real, Record, checked
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
 
@@ -247,13 +248,10 @@ class SwitchingPlant(WindowedEnv[int, int]):
         return {"y": self.y, "behaviour": self.behaviour, "t": self.t}
 
     def set_state(self, state: dict[str, Any]) -> None:
-        try:
-            y, b, t = float(state["y"]), int(state["behaviour"]), int(state["t"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"SwitchingPlant.set_state: {state!r} is not a plant state ({exc})") from None
-        if not 0.0 <= y <= self.y_max or not 0 <= b < len(self.behaviours) or t < 0:
-            raise ConfigError(f"SwitchingPlant.set_state: {state!r} is outside the plant's ranges")
-        self.y, self.behaviour, self.t = y, b, t
+        """Restore :meth:`get_state` (every value checked first: a SaveFileError naming it)."""
+        d = checked("SwitchingPlant state", state, Record({
+            "y": Real(0.0, self.y_max), "behaviour": Int(0, len(self.behaviours) - 1), "t": COUNT}))  # fmt: skip
+        self.y, self.behaviour, self.t = d["y"], d["behaviour"], d["t"]
 
     # ------------------------------------------------------------------ pictures
     def render(self) -> Any:

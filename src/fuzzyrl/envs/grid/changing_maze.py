@@ -18,14 +18,15 @@ import numpy as np
 from fuzzyrl import validation as v
 from fuzzyrl.envs.grid.maze import BARRIER, DEST, FREE, START, MazeWorld, bfs_distances, load_map_text, maze_tables
 from fuzzyrl.envs.grid.maze import parse_map as _parse_map
+from fuzzyrl.envs.state_checks import COUNT, Int, Maybe, Record, checked
 from fuzzyrl.envs.tabular import TransitionTables
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.loadcheck import Loaded
 
 BLOCKING_MAPS = ("blocking_before", "blocking_after")
 SHORTCUT_MAPS = ("shortcut_before", "shortcut_after")
 BLOCKING_CHANGE_STEP = 1000
 SHORTCUT_CHANGE_STEP = 3000
-_STATE_KEYS = {"s", "lastaction", "total_steps", "layout"}
 
 
 class ChangingMaze(MazeWorld):
@@ -165,18 +166,21 @@ class ChangingMaze(MazeWorld):
                 "total_steps": int(self.total_steps), "layout": int(self.layout)}  # fmt: skip
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore what :meth:`get_state` returned."""
-        where = f"{type(self).__name__}.set_state"
-        if not isinstance(state, dict) or set(state) != _STATE_KEYS:
-            raise ConfigError(f"{where}: expected a dict with keys {sorted(_STATE_KEYS)}; got {state!r}")
-        layout = v.check_int("layout", state["layout"], 0, len(self.layouts) - 1, where=where)
-        s = v.check_int("s", state["s"], 0, self.tables.n_states - 1, where=where)
-        self.set_layout(layout)
-        self.s = s
-        self.total_steps = v.check_int("total_steps", state["total_steps"], 0, where=where)
-        last = state["lastaction"]
-        self.lastaction = None if last is None else v.check_int("lastaction", last, 0, 3, where=where)
-
+        """Restore what :meth:`get_state` returned (every value checked first: a SaveFileError
+        naming it): the cell is not walled off in the layout, the layout is one the clock has
+        reached."""
+        where = f"{type(self).__name__} state"
+        d = checked(where, state, Record({
+            "s": Int(0, self.tables.n_states - 1), "lastaction": Maybe(Int(0, self.tables.n_actions - 1)),
+            "total_steps": COUNT, "layout": Int(0, len(self.layouts) - 1)}))  # fmt: skip
+        k, s = d["layout"], d["s"]
+        if self.walled[k, s]:
+            raise Loaded(where).fail(f"'s' = {s} is a wall in layout {k}")
+        if k > 0 and d["total_steps"] < self.change_steps[k - 1]:
+            raise Loaded(where).fail(f"'layout' = {k} comes at step {self.change_steps[k - 1]}; "
+                                     f"'total_steps' = {d['total_steps']}")  # fmt: skip
+        self.set_layout(k)
+        self.s, self.total_steps, self.lastaction = s, d["total_steps"], d["lastaction"]
 
 class BlockingMaze(ChangingMaze):
     """

@@ -13,7 +13,9 @@ from fuzzyrl import validation as v
 from fuzzyrl.envs.kick.grid import KickGrid
 from fuzzyrl.envs.kick.planner import final_kick, kick_cycle, kick_to_point
 from fuzzyrl.envs.kick.server import RCSSSERVER_VERSION, ServerParams
+from fuzzyrl.envs.state_checks import checked, kick_schema
 from fuzzyrl.envs.window import WindowedEnv
+from fuzzyrl.loadcheck import Loaded
 
 __all__ = ["KickFeatures", "RoboCupKickEnv", "kick_features", "kick_outcome_features", "speed_and_direction",
            "step_info"]
@@ -286,10 +288,16 @@ class RoboCupKickEnv(WindowedEnv[Any, Any]):
                 "kicks": self.kicks, "done": self.done, "info": dict(self._info)}
 
     def set_state(self, state: dict[str, Any]) -> None:
-        self.ball_pos = np.asarray(state["ball_pos"], dtype=np.float64)
-        self.ball_vel = np.asarray(state["ball_vel"], dtype=np.float64)
-        self.kicks, self.done = int(state["kicks"]), bool(state["done"])
-        self._info = dict(state["info"])
+        """Restore :meth:`get_state`; every entry is checked first (a SaveFileError naming it)."""
+        where = "RoboCupKickEnv state"
+        d = checked(where, state, kick_schema(self.params))
+        pos = np.array(d["ball_pos"], dtype=np.float64)
+        if not d["done"] and float(np.hypot(*pos)) > self.params.kickable_area:
+            raise Loaded(where).fail(f"'ball_pos' = {d['ball_pos']} is outside the kickable area "
+                                     f"({self.params.kickable_area:g} m) of a ball still held ('done' = false)")
+        self.ball_pos, self.ball_vel = pos, np.array(d["ball_vel"], dtype=np.float64)
+        self.kicks, self.done = d["kicks"], d["done"]
+        self._info = d["info"]
 
     # ---------------------------------------------------------------- rendering
     def render(self) -> str | np.ndarray | None:

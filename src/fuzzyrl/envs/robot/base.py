@@ -29,8 +29,10 @@ from fuzzyrl.envs.robot import render as _render
 from fuzzyrl.envs.robot.kernels import distance
 from fuzzyrl.envs.robot.robot import Body, RobotParams, wrap_angle
 from fuzzyrl.envs.robot.worlds import Scenario, get_scenario
+from fuzzyrl.envs.state_checks import checked, robot_schema
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.loadcheck import Loaded
 
 __all__ = ["RobotEnv", "make_params"]
 
@@ -211,21 +213,24 @@ class RobotEnv(WindowedEnv[Any, Any]):
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore what :meth:`get_state` returned."""
-        try:
-            self.body.pose[:] = np.asarray(state["pose"], dtype=np.float64)
-            path = np.asarray(state["path"], dtype=np.float64).reshape(-1, 2)[:MAX_PATH]
-            self._path[: len(path)] = path
-            self._path_len = len(path)
-            self.steps = int(state["steps"])
-            self.collisions = int(state["collisions"])
-            self.collided = bool(state["collided"])
-            self.reached = bool(state["reached"])
-            self.e_pos = float(state["e_pos"])
-            self.e_ang = float(state["e_ang"])
-            self.distances = np.asarray(state["distances"], dtype=np.float64).reshape(3)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ConfigError(f"{type(self).__name__}.set_state: malformed state ({exc!r})") from None
+        """Restore what :meth:`get_state` returned; every entry is checked first (a
+        SaveFileError naming it): the pose inside the field and clear of every obstacle."""
+        where = f"{type(self).__name__} state"
+        d = checked(where, state, robot_schema(self, MAX_PATH))
+        x, y, _ = d["pose"]
+        if self.body.clearance_at(x, y) < self.params.radius:
+            raise Loaded(where).fail(f"'pose' = {d['pose']} overlaps an obstacle or the border of "
+                                     f"{self.world.name!r} (the robot's radius is {self.params.radius:g} m)")
+        if d["collisions"] > d["steps"]:
+            raise Loaded(where).fail(f"'collisions' = {d['collisions']} is more than 'steps' = {d['steps']}")
+        self.body.pose[:] = d["pose"]
+        path = np.array(d["path"], dtype=np.float64).reshape(-1, 2)
+        self._path[: len(path)] = path
+        self._path_len = len(path)
+        self.steps, self.collisions = d["steps"], d["collisions"]
+        self.collided, self.reached = d["collided"], d["reached"]
+        self.e_pos, self.e_ang = d["e_pos"], d["e_ang"]
+        self.distances = np.array(d["distances"], dtype=np.float64)
 
     # ------------------------------------------------------------------ pictures
     def render(self) -> Any:

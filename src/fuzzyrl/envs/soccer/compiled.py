@@ -92,7 +92,7 @@ class CompiledMatch:
     def reset(self) -> None:
         """A new match (the start position of :meth:`.SoccerGame.reset`)."""
         self._reference.reset()
-        self.set_state(self._reference.get_state())
+        self.set_state(self._reference.get_state(), trusted=True)
 
     def __getattr__(self, name: str) -> Any:
         S = self.__dict__.get("A")
@@ -153,9 +153,15 @@ class CompiledMatch:
             out["answers"] = self.A.answers[: int(self.A.replay[lay.R_N_ANSWERS])].tolist()
         return out
 
-    def set_state(self, d: dict[str, Any]) -> None:
+    def set_state(self, d: dict[str, Any], *, trusted: bool = False) -> None:
         """Restore a state of :meth:`get_state` or :meth:`.SoccerGame.get_state` (the generator is
-        not part of it: set ``match.rng``'s state yourself)."""
+        not part of it: set ``match.rng``'s state yourself).  Every entry is checked before it
+        reaches the kernels (:func:`~fuzzyrl.envs.state_checks.check_match_state`: a
+        SaveFileError naming it), unless ``trusted`` (a state a match wrote itself)."""
+        if not trusted:
+            from fuzzyrl.envs.state_checks import check_match_state
+
+            d = check_match_state(d, self.params, self.handlers, "CompiledMatch state")
         _ = self.rng  # the generator takes the kernel's draws back; the next kernel call reloads it
         load_state(self.A, d)
         start = d.get("tick_start")

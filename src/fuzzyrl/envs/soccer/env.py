@@ -13,6 +13,7 @@ from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
+from fuzzyrl.envs.state_checks import check_soccer_env_state
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.validation import check_choice
@@ -300,12 +301,15 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         }
 
     def set_state(self, d: dict[str, Any]) -> None:
+        """Restore :meth:`get_state`; every entry is checked first (a SaveFileError naming it)."""
+        handlers = make_handlers(self.learners, self.opponent, self.team)
+        d = check_soccer_env_state(d, self.params, handlers, self.np_random)
         self.np_random.bit_generator.state = d["rng"]
         if d["game"] is None:
             self.game = None
         else:
             self.game = self._new_game()
-            self.game.set_state(d["game"])
+            self.game.set_state(d["game"], trusted=True)
         self._episode_start = int(d["episode_start"])
         self._state = int(d["state"])
         self._carry = float(d.get("carry", 0.0))

@@ -947,7 +947,7 @@ class SoccerGame:
         if self._tick_start is None:
             raise RuntimeError("the start of this tick was not kept (a match without external handlers)")
         start, rng = self._tick_start, self._tick_start_rng
-        self.set_state(start)
+        self.set_state(start, trusted=True)
         self._tick_start, self._tick_start_rng = start, rng
         self.rng.bit_generator.state = rng
 
@@ -1021,8 +1021,14 @@ class SoccerGame:
             out["answers"] = list(self._answers)
         return out
 
-    def set_state(self, d: dict[str, Any]) -> None:
-        """Restore :meth:`get_state`; counters missing from older saves start at 0."""
+    def set_state(self, d: dict[str, Any], *, trusted: bool = False) -> None:
+        """Restore :meth:`get_state`; counters missing from older saves start at 0.  Every entry
+        is checked first (:func:`~fuzzyrl.envs.state_checks.check_match_state`: a SaveFileError
+        naming it), unless ``trusted`` (a state this match wrote itself)."""
+        if not trusted:
+            from fuzzyrl.envs.state_checks import check_match_state
+
+            d = check_match_state(d, self.params, self.handlers, "SoccerGame state")
         for k in self.ARRAYS:
             if k in d:
                 dtype = np.int64 if k in self.INT_ARRAYS else np.float64
