@@ -18,3 +18,8 @@ class ConfigError(FuzzyRLError, ValueError):
 
 class SaveFileError(FuzzyRLError):
     """A save file is truncated, malformed, of an unknown version or not written by fuzzyrl."""
+
+
+class ActionError(ConfigError):
+    """An action the env's action space does not contain (a float for a ``Discrete`` space,
+    NaN for a ``Box``, an index out of range)."""

@@ -15,7 +15,11 @@ import copy
 import functools
 import json
 import math
+import os
+import subprocess
+import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import gymnasium
@@ -24,7 +28,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import fuzzyrl  # noqa: F401  (registers the worlds)
+import fuzzyrl
 from fuzzyrl.envs.bandits import AssociativeBandit, BernoulliBandit
 from fuzzyrl.envs.grid.changing_maze import BlockingMaze, ShortcutMaze
 from fuzzyrl.envs.kick.env import RoboCupKickEnv
@@ -200,8 +204,8 @@ def _tick_start_controlling(g: dict[str, Any]) -> None:
 
 
 SOCCER_PROBES = [
-    (_tick_start_controlling, r"'game.tick_start.controlling\[0\]' = 100000000 is not -1 \(none\) or a player of team 0"),
-    (lambda g: g["controlling"].__setitem__(1, 2), r"'game.controlling\[1\]' = 2 is not -1 \(none\) or a player of team 1"),
+    (_tick_start_controlling, r"'game.tick_start.controlling\[0\]' = 100000000 is not -1 \(none\) or a player"),
+    (lambda g: g["controlling"].__setitem__(1, 2), r"'game.controlling\[1\]' = 2 is not -1 \(none\) or a player of"),
     (lambda g: g["home"].__setitem__(3, 18), r"'game.home\[3\]' = 18 is outside \[0, 17\]"),
     (lambda g: g["state"].__setitem__(0, 3), r"'game.state\[0\]' = 3 is not a keeper's state"),
     (lambda g: g["state"].__setitem__(2, 12), r"'game.state\[2\]' = 12 is not a field player's state"),
@@ -281,3 +285,67 @@ def test_each_probe_names_the_entry(name: str, edit: Callable[[dict[str, Any]], 
     with pytest.raises(SaveFileError, match=match):
         env.set_state(state)
     assert json.dumps(store.jsonable(env.get_state())) == before  # nothing half-restored
+
+
+# ---------------------------------------------------------------------- the CLI
+SOCCER_RUN = """
+name = "s"
+seeds = [0]
+
+[env]
+id = "fuzzyrl/SimpleSoccer-v0"
+
+[agent]
+name = "q_learning"
+alpha = 0.5
+gamma = 0.9
+exploration = 0.1
+
+[budget]
+steps = 400
+checkpoint_every = 100
+
+[eval]
+every = 0
+episodes = 1
+max_steps = 10
+"""
+
+
+class _Crash(Exception):
+    pass
+
+
+def test_a_tampered_soccer_checkpoint_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    """Before: ``fuzzyrl run --resume`` on a checkpoint whose soccer state held the player
+    10⁸ died with SIGSEGV (exit −11)."""
+    from fuzzyrl.experiments.config import load_config
+    from fuzzyrl.experiments.runner import RunTask, run_task
+
+    path = tmp_path / "soccer.toml"
+    path.write_text(SOCCER_RUN, encoding="utf-8")
+    cfg = load_config(path)
+    out = tmp_path / "out"
+    done = {"steps": 0}
+
+    def crash(run_id: str, steps: int) -> None:
+        done["steps"] += steps
+        if done["steps"] >= 300:
+            raise _Crash
+
+    with pytest.raises(_Crash):
+        run_task(RunTask(cfg.to_dict(), 0, str(out / "s" / "seed-0"), "s/seed-0", quiet=True), crash)
+    checkpoints = sorted((out / "s" / "seed-0" / "checkpoints").glob("ckpt-*"))
+    assert checkpoints
+    for ck in checkpoints:
+        state = json.loads((ck / "state.json").read_text())
+        game = state["env"]["custom"]["game"]
+        game["controlling"][0] = game["tick_start"]["controlling"][0] = 10**8
+        (ck / "state.json").write_text(json.dumps(state))
+    env = {**os.environ, "PYTHONPATH": str(Path(fuzzyrl.__file__).resolve().parents[1])}
+    cmd = [sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(path), "--out", str(out), "--resume", "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    err = proc.stderr.strip()
+    assert proc.returncode == 2, f"exit {proc.returncode}: {err[-800:]}"
+    assert len(err.splitlines()) == 1, err
+    assert "no checkpoint can be used" in err and "'game.controlling[0]' = 100000000" in err, err

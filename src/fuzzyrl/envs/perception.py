@@ -17,6 +17,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.state_checks import Int, Items, Record, Seq, checked
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
@@ -208,9 +209,9 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         self.agent, self.objects, self.target = agent, objects, target
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = int(action)
-        if not 0 <= a < len(MOVES):
-            raise ConfigError(f"AliasingWorld.step: action {action!r} is not in Discrete({len(MOVES)})")
+        if not self._was_reset:
+            raise need_reset("AliasingWorld")
+        a = discrete_action("AliasingWorld", action, len(MOVES))
         grabbed = -1
         if a == GRAB:
             if self.agent in self.objects:

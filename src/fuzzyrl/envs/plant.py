@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.state_checks import COUNT, Int, Real, Record, checked
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
@@ -230,9 +231,9 @@ class SwitchingPlant(WindowedEnv[int, int]):
             self.behaviour = k if k < self.behaviour else k + 1
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        u = int(action)
-        if not 0 <= u < self.n_actions:
-            raise ConfigError(f"SwitchingPlant.step: action {action!r} is not in Discrete({self.n_actions})")
+        if not self._was_reset:
+            raise need_reset("SwitchingPlant")
+        u = discrete_action("SwitchingPlant", action, self.n_actions)
         y = self.behaviours[self.behaviour].next_output(self.y, float(u))
         if self.noise > 0:
             y += self.noise * float(self.np_random.normal())

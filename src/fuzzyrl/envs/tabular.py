@@ -26,6 +26,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 from gymnasium import spaces
 
+from fuzzyrl.envs.actions import discrete_action
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
 
@@ -234,12 +235,9 @@ class TabularEnv(WindowedEnv[int, int]):
         return self.s, {"prob": 1.0}
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        a = int(action)
+        # no reset needed first: the state is defined from construction (``s`` may be set directly)
+        a = discrete_action(type(self).__name__, action, self.tables.n_actions)
         s = self.s
-        if not 0 <= a < self.tables.n_actions:
-            raise ConfigError(
-                f"{type(self).__name__}.step: action {action!r} is not in Discrete({self.tables.n_actions})"
-            )
         n = self._n_out[s][a]
         k = draw_index(self._cum[s][a], n, self.np_random)
         self.s = self._next[s][a][k]

@@ -23,8 +23,9 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from fuzzyrl.envs.actions import _show, need_reset
 from fuzzyrl.envs.tabular import TabularEnv
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ActionError, ConfigError
 from fuzzyrl.validation import check_int
 
 
@@ -63,6 +64,7 @@ class TabularVectorEnv(VectorEnv[Any, Any, Any]):
         self.metadata = {**env.metadata, "autoreset_mode": self.autoreset_mode}
         self.render_mode = None
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self._ready = False  # every sub-env has been reset once
         self._s = np.zeros(self.num_envs, dtype=np.int64)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
@@ -109,6 +111,7 @@ class TabularVectorEnv(VectorEnv[Any, Any, Any]):
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i], _ = seeding.np_random(seeds[i])
         which = np.flatnonzero(mask)
+        self._ready = all(r is not None for r in self._rngs)
         self._s[which] = self._start_states(which)
         self._elapsed[which] = 0
         self._autoreset[which] = False
@@ -116,11 +119,17 @@ class TabularVectorEnv(VectorEnv[Any, Any, Any]):
         return self._s.copy(), info
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        a = np.asarray(actions, dtype=np.int64).reshape(self.num_envs)
+        if not self._ready:
+            raise need_reset("TabularVectorEnv")
+        a = np.asarray(actions)
+        if a.dtype.kind not in "iu" or a.shape != (self.num_envs,):
+            raise ActionError(f"TabularVectorEnv.step: actions {_show(actions)} are not {self.num_envs} integers "
+                              f"(dtype {a.dtype}, shape {a.shape}) of Discrete({self.tables.n_actions})")
         if np.any((a < 0) | (a >= self.tables.n_actions)):
-            raise ConfigError(
+            raise ActionError(
                 f"TabularVectorEnv.step: actions {a.tolist()} must lie in Discrete({self.tables.n_actions})"
             )
+        a = a.astype(np.int64, copy=False)
         t = self.tables
         rewards = np.zeros(self.num_envs)
         terms = np.zeros(self.num_envs, dtype=np.bool_)

@@ -147,7 +147,14 @@ class HumanWindow:
 
 class WindowedEnv(HumanWindow, gymnasium.Env[ObsT, ActT], Generic[ObsT, ActT]):
     """A Gymnasium env whose ``rgb_array`` pictures can also be shown in a window; see the
-    module docstring."""
+    module docstring.  ``_was_reset`` says whether ``reset()`` has run (a ``step()`` before
+    it is refused: :func:`fuzzyrl.envs.actions.need_reset`)."""
+
+    _was_reset = False
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:
+        self._was_reset = True
+        return super().reset(seed=seed, options=options)
 
     def close(self) -> None:
         self.close_window()

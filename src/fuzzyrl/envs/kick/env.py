@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.kick.grid import KickGrid
 from fuzzyrl.envs.kick.planner import final_kick, kick_cycle, kick_to_point
 from fuzzyrl.envs.kick.server import RCSSSERVER_VERSION, ServerParams
@@ -256,11 +257,11 @@ class RoboCupKickEnv(WindowedEnv[Any, Any]):
         self._info = self._make_info(self.ball_pos, np.zeros(2), False, True)
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        if not self._was_reset:
+            raise need_reset("RoboCupKickEnv")
+        a = discrete_action("RoboCupKickEnv", action, self.final_action + 1)
         if self.done:
             return self._obs(), 0.0, True, False, dict(self._info)
-        a = int(action)
-        if not 0 <= a <= self.final_action or a != action:
-            raise ValueError(f"RoboCupKickEnv.step: action {action!r} is outside Discrete({self.final_action + 1})")
         rng = self.np_random if self.noise else None
         kick_from = self.ball_pos
         final = a == self.final_action

@@ -25,6 +25,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import need_reset
 from fuzzyrl.envs.robot import render as _render
 from fuzzyrl.envs.robot.kernels import distance
 from fuzzyrl.envs.robot.robot import Body, RobotParams, wrap_angle
@@ -159,7 +160,9 @@ class RobotEnv(WindowedEnv[Any, Any]):
         return self._observation(), self._info()
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        steer, speed = self._command(action)
+        if not self._was_reset:
+            raise need_reset(type(self).__name__)
+        steer, speed = self._command(action)  # the action checked (envs.actions)
         e_pos0, e_ang0, d0 = self.e_pos, self.e_ang, self.distances
         self.collided = self.body.move(steer, speed)
         self.collisions += int(self.collided)

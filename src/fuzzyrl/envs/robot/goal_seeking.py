@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import box_action, discrete_action
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.rewards import goal_seeking_reward
 from fuzzyrl.envs.robot.robot import RobotParams
@@ -137,11 +138,7 @@ class RobotGoalSeekingDiscrete(_GoalSeeking):
         self.action_space = spaces.Discrete(n_actions)
 
     def _command(self, action: Any) -> tuple[float, float]:
-        a = int(action)
-        if not 0 <= a < len(self.turns):
-            raise ConfigError(
-                f"RobotGoalSeekingDiscrete.step: action {action!r} is outside Discrete({len(self.turns)})")
-        return self.turns[a], self.params.max_speed
+        return self.turns[discrete_action("RobotGoalSeekingDiscrete", action, len(self.turns))], self.params.max_speed
 
     def _observation(self) -> int:
         return self.grid.index(self.e_pos, self.e_ang)
@@ -206,7 +203,7 @@ class RobotGoalSeeking(_GoalSeeking):
         self.action_space = spaces.Box(-m, m, shape=(1,), dtype=np.float64)
 
     def _command(self, action: Any) -> tuple[float, float]:
-        return float(np.asarray(action, dtype=np.float64).reshape(-1)[0]), self.params.max_speed
+        return float(box_action("RobotGoalSeeking", action, self.action_space, clip=True)[0]), self.params.max_speed
 
     def _observation(self) -> np.ndarray:
         return np.array([self.e_pos, self.e_ang])

@@ -26,6 +26,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import box_action
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.rewards import obstacle_avoidance_reward
 from fuzzyrl.envs.robot.robot import RobotParams
@@ -103,7 +104,7 @@ class RobotObstacleAvoidance(RobotEnv):
         self.action_space = steer_speed_box(p)
 
     def _command(self, action: Any) -> tuple[float, float]:
-        return command_steer_speed(action)
+        return command_steer_speed(box_action("RobotObstacleAvoidance", action, self.action_space, clip=True))
 
     def _observation(self) -> np.ndarray:
         d = self.distances

@@ -8,6 +8,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import box_action
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.rewards import wall_following_reward
 from fuzzyrl.envs.robot.robot import RobotParams
@@ -90,7 +91,7 @@ class RobotWallFollowing(RobotEnv):
         self.action_space = steer_speed_box(self.params)
 
     def _command(self, action: Any) -> tuple[float, float]:
-        return command_steer_speed(action)
+        return command_steer_speed(box_action("RobotWallFollowing", action, self.action_space, clip=True))
 
     def _observation(self) -> np.ndarray:
         return self.distances.copy()

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
@@ -263,10 +264,8 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     def step(self, action: int) -> tuple[np.int64, float, bool, bool, dict[str, Any]]:
         g = self.game
         if g is None:
-            raise RuntimeError("call reset() before step()")
-        a = int(action)
-        if not 0 <= a < self.n_actions:
-            raise ValueError(f"action {action!r} is outside Discrete({self.n_actions})")
+            raise need_reset("SimpleSoccerEnv")
+        a = discrete_action("SimpleSoccerEnv", action, self.n_actions)
         if g.first_decision() is not None:
             mask = a if self.n_actions == 128 else dp.four_action_mask(a, self._state)
             g.decide(mask)

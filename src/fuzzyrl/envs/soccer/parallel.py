@@ -9,13 +9,14 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.env import Match, check_engine, learner_players, new_match
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, TEAM_SIZE, Handler, team_of
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
 from fuzzyrl.envs.window import HumanWindow
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ActionError, ConfigError
 from fuzzyrl.validation import check_choice
 
 TEAM_NAMES = ("red", "blue")
@@ -54,6 +55,8 @@ class SimpleSoccerParallelEnv(HumanWindow, ParallelEnv):
         check_engine(engine, None, where)
         if render_mode is not None:
             check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]), where=where)
+        if isinstance(max_episode_ticks, bool) or not isinstance(max_episode_ticks, int) or max_episode_ticks < 1:
+            raise ConfigError(f"{where}: max_episode_ticks={max_episode_ticks!r} must be an integer ≥ 1")
         self.engine = engine
         players = (learner_players(0, red) if red is not None else []) + (
             learner_players(1, blue) if blue is not None else []
@@ -132,12 +135,26 @@ class SimpleSoccerParallelEnv(HumanWindow, ParallelEnv):
         return goals, False
 
     def step(self, actions: dict[str, int]) -> tuple[dict, dict, dict, dict, dict]:
+        """Every given action must be in its agent's space (names of live agents only); the
+        deciding agent's action is required."""
         g = self.game
-        assert g is not None
+        if g is None:
+            raise need_reset(type(self).__name__)
+        where = type(self).__name__
+        if not isinstance(actions, dict):
+            raise ActionError(f"{where}.step: actions must be a dict of agent name → action, not {actions!r:.60}")
+        for name, act in actions.items():
+            if name not in self.agents:
+                raise ActionError(f"{where}.step: {name!r} is not a live agent; live: {self.agents}")
+            discrete_action(f"{where}[{name!r}]", act, self.n_actions)
         first = g.first_decision()
         if first is not None:
             i, _, state = first
-            act = int(actions.get(agent_name(i), 0))
+            name = agent_name(i)
+            if name not in actions:
+                raise ActionError(f"{where}.step: {name!r} decides now (infos[{name!r}]['deciding']) and has no "
+                                  "action in the actions given")  # fmt: skip
+            act = discrete_action(f"{where}[{name!r}]", actions[name], self.n_actions)
             g.decide(act if self.n_actions == 128 else dp.four_action_mask(act, state))
         goals, truncated = self._advance()
         obs, infos = self._observe()
