@@ -155,3 +155,17 @@ def test_the_discrete_check_costs_little() -> None:
     env.reset(seed=0)
     per_step = min(timeit.repeat(lambda: env.step(1), number=20_000, repeat=3)) / 20_000
     assert per_step < 20e-6, f"{per_step * 1e6:.1f} µs per step"
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: AliasingWorld(height=2000, width=2000), r"4,000,000 cells; at most 1,000,000"),
+        (lambda: AssociativeBandit(patterns=[[0.0]] * 2000, success=[[0.5, 0.5]] * 2000), r"2,000 patterns; at most"),
+        (lambda: parallel_env(max_episode_ticks=2.5), r"max_episode_ticks=2.5"),
+        (lambda: SimpleSoccerEnv(max_episode_ticks=0.5), r"max_episode_ticks=0.5"),
+    ],
+)
+def test_sizes_that_loops_and_allocations_follow_are_checked_when_built(make: Callable[[], Any], match: str) -> None:
+    with pytest.raises(ConfigError, match=match):
+        make()

@@ -243,6 +243,8 @@ def _associative_tables(success: np.ndarray, pattern_probs: np.ndarray) -> Trans
 
 
 DEFAULT_PATTERNS = ((1, 0, 0), (0, 1, 0), (1, 1, 0), (0, 0, 1))
+#: the most input patterns an associative bandit may have (its tables grow as their square)
+MAX_PATTERNS = 1024
 DEFAULT_SUCCESS = ((0.2, 0.8), (0.9, 0.1), (0.3, 0.7), (0.6, 0.4))
 
 
@@ -319,6 +321,8 @@ class AssociativeBandit(TabularEnv):
         pats = _probabilities("patterns", patterns, where)
         if pats.ndim != 2 or pats.shape[0] < 1:
             raise ConfigError(f"{where}: patterns must be a list of equal-length vectors; got shape {pats.shape}")
+        if pats.shape[0] > MAX_PATTERNS:  # the tables hold patterns × 2 × 2·patterns outcomes
+            raise ConfigError(f"{where}: {pats.shape[0]:,} patterns; at most {MAX_PATTERNS:,} are allowed")
         succ = _probabilities("success", success, where, shape_last=2)
         if succ.shape[0] != pats.shape[0]:
             raise ConfigError(f"{where}: success has {succ.shape[0]} rows, there are {pats.shape[0]} patterns")

@@ -29,6 +29,9 @@ OBJECT_LETTERS = "RBGYCM"
 _OBJECT_COLOURS = ((200, 60, 60), (60, 90, 210), (60, 170, 60), (220, 200, 40), (40, 190, 200), (190, 60, 190))
 
 
+#: the most cells a world may have (each reset draws a permutation of them)
+MAX_CELLS = 1_000_000
+
 class MarkerPerception:
     """``P: S_e × C → S_i`` of :class:`AliasingWorld`: a marker on object ``c``.
 
@@ -147,6 +150,9 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         self.height = v.check_int("height", height, 2, where=where)
         self.width = v.check_int("width", width, 2, where=where)
         self.n_objects = v.check_int("n_objects", n_objects, 2, len(OBJECT_LETTERS), where=where)
+        if self.height * self.width > MAX_CELLS:  # every reset draws a permutation of the cells
+            raise ConfigError(f"{where}: {height}×{width} = {self.height * self.width:,} cells; at most "
+                              f"{MAX_CELLS:,} are allowed")  # fmt: skip
         if self.n_objects + 1 > self.height * self.width:
             raise ConfigError(f"{where}: {self.n_objects} objects and the agent do not fit on {height}×{width} cells")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
