@@ -120,7 +120,7 @@ def test_the_parallel_soccer_env_checks_every_action() -> None:
     with pytest.raises(ActionError, match=r"'blue_1' is not a live agent"):
         env.step({deciding: 0, "blue_1": 0})
     with pytest.raises(ActionError, match="must be a dict"):
-        env.step([0, 0])  # type: ignore[arg-type]
+        env.step([0, 0])
     env.step({deciding: 5, other: 0})
     four = parallel_env(red=[1], actions=4)
     _, infos = four.reset(seed=0)
@@ -157,13 +157,16 @@ def test_the_discrete_check_costs_little() -> None:
     assert per_step < 20e-6, f"{per_step * 1e6:.1f} µs per step"
 
 
+HALF: Any = 0.5
+
+
 @pytest.mark.parametrize(
     ("make", "match"),
     [
         (lambda: AliasingWorld(height=2000, width=2000), r"4,000,000 cells; at most 1,000,000"),
         (lambda: AssociativeBandit(patterns=[[0.0]] * 2000, success=[[0.5, 0.5]] * 2000), r"2,000 patterns; at most"),
         (lambda: parallel_env(max_episode_ticks=2.5), r"max_episode_ticks=2.5"),
-        (lambda: SimpleSoccerEnv(max_episode_ticks=0.5), r"max_episode_ticks=0.5"),
+        (lambda: SimpleSoccerEnv(max_episode_ticks=HALF), r"max_episode_ticks=0.5"),
     ],
 )
 def test_sizes_that_loops_and_allocations_follow_are_checked_when_built(make: Callable[[], Any], match: str) -> None:

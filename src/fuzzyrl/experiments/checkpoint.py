@@ -114,7 +114,8 @@ def restore_env_state(env: Any, state: Any, where: str | Path = "checkpoint") ->
         try:
             u.set_state(state["custom"])
         except (FuzzyRLError, KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:
-            raise chk.fail(f"the env refuses the saved state: {type(exc).__name__}: {exc}") from None
+            why = str(exc) if isinstance(exc, SaveFileError) else f"{type(exc).__name__}: {exc}"
+            raise chk.fail(f"the env refuses the saved state: {why}") from None
     else:
         n_s = _space_size(u.observation_space, "observation")
         n_a = _space_size(u.action_space, "action")
