@@ -21,6 +21,7 @@ Messages name the world, the action and the space.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -53,26 +54,39 @@ def discrete_action(where: str, action: Any, n: int, start: int = 0) -> int:
     raise ActionError(f"{where}.step: action {_show(action)}{what} is not in the action space {space}")
 
 
-def box_action(where: str, action: Any, space: Any, clip: bool = False) -> np.ndarray:
-    """``action`` as a ``float64`` array of ``space.shape`` when it is finite numbers of the
-    space's size (a scalar for a one-element space) within ``[space.low, space.high]`` —
-    or, with ``clip``, clipped to them; an ActionError naming ``where``, the action and the
-    space otherwise."""
+def box_action(where: str, action: Any, space: Any, clip: bool = False) -> list[float]:
+    """``action``'s values (flat, as floats) when it is finite numbers of the space's size (a
+    scalar for a one-element space) within ``[space.low, space.high]`` — or, with ``clip``,
+    clipped to them; an ActionError naming ``where``, the action and the space otherwise.
+    (Plain floats: for the few values of a robot's command this is several times faster
+    than NumPy's element-wise functions.)"""
+    values: list[Any] | None
     try:
-        a = np.asarray(action, dtype=np.float64) if action is not None else None
+        if isinstance(action, np.ndarray) and action.dtype.kind in "fiu":
+            values = action.ravel().tolist()
+        elif isinstance(action, float | int | np.floating | np.integer) and not isinstance(action, bool | np.bool_):
+            values = [float(action)]
+        elif action is None or isinstance(action, str | bytes | dict | bool | np.bool_):
+            values = None
+        else:
+            values = np.asarray(action, dtype=np.float64).ravel().tolist()
     except (TypeError, ValueError, OverflowError):
-        a = None
-    if a is None or a.size != space.low.size:
-        raise ActionError(f"{where}.step: action {_show(action)} is not {space.low.size} number(s) of the "
+        values = None
+    low, high = space.low.ravel().tolist(), space.high.ravel().tolist()
+    if values is None or len(values) != len(low):
+        raise ActionError(f"{where}.step: action {_show(action)} is not {len(low)} number(s) of the "
                           f"action space {space}")  # fmt: skip
-    a = a.reshape(space.shape)
-    if not np.isfinite(a).all():
-        raise ActionError(f"{where}.step: action {_show(action)} is not finite; the action space is {space}")
-    if clip:
-        return np.minimum(np.maximum(a, space.low), space.high)
-    if (a < space.low).any() or (a > space.high).any():
-        raise ActionError(f"{where}.step: action {_show(action)} is outside the action space {space}")
-    return a
+    out = []
+    for v, lo, hi in zip(values, low, high, strict=True):
+        v = float(v)
+        if not math.isfinite(v):
+            raise ActionError(f"{where}.step: action {_show(action)} is not finite; the action space is {space}")
+        if not lo <= v <= hi:
+            if not clip:
+                raise ActionError(f"{where}.step: action {_show(action)} is outside the action space {space}")
+            v = lo if v < lo else hi
+        out.append(v)
+    return out
 
 
 def need_reset(where: str) -> ResetNeeded:

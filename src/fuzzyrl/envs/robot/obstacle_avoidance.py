@@ -104,7 +104,8 @@ class RobotObstacleAvoidance(RobotEnv):
         self.action_space = steer_speed_box(p)
 
     def _command(self, action: Any) -> tuple[float, float]:
-        return command_steer_speed(box_action("RobotObstacleAvoidance", action, self.action_space, clip=True))
+        steer, speed = box_action("RobotObstacleAvoidance", action, self.action_space, clip=True)
+        return steer, speed
 
     def _observation(self) -> np.ndarray:
         d = self.distances

@@ -91,7 +91,8 @@ class RobotWallFollowing(RobotEnv):
         self.action_space = steer_speed_box(self.params)
 
     def _command(self, action: Any) -> tuple[float, float]:
-        return command_steer_speed(box_action("RobotWallFollowing", action, self.action_space, clip=True))
+        steer, speed = box_action("RobotWallFollowing", action, self.action_space, clip=True)
+        return steer, speed
 
     def _observation(self) -> np.ndarray:
         return self.distances.copy()
