@@ -23,3 +23,9 @@ class SaveFileError(FuzzyRLError):
 class ActionError(ConfigError):
     """An action the env's action space does not contain (a float for a ``Discrete`` space,
     NaN for a ``Box``, an index out of range)."""
+
+
+class NonFiniteError(FuzzyRLError, ValueError):
+    """A computed number (a reward, a value, a fuzzy output) is NaN or infinite: the
+    message names the step and where the number came from.  Raised where it first appears,
+    so nothing unloadable is written."""

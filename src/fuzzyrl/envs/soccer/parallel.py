@@ -155,7 +155,8 @@ class SimpleSoccerParallelEnv(HumanWindow, ParallelEnv):
                 raise ActionError(f"{where}.step: {name!r} decides now (infos[{name!r}]['deciding']) and has no "
                                   "action in the actions given")  # fmt: skip
             act = discrete_action(f"{where}[{name!r}]", actions[name], self.n_actions)
-            g.decide(act if self.n_actions == 128 else dp.four_action_mask(act, state))
+            g.decide(dp.act_components(act, g.params.act_semantics) if self.n_actions == 128
+                     else dp.four_action_mask(act, state))  # fmt: skip
         goals, truncated = self._advance()
         obs, infos = self._observe()
         rewards = {}
