@@ -17,14 +17,20 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import discrete_action, need_reset
+from fuzzyrl.envs.state_checks import Int, Items, Record, Seq, checked
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.loadcheck import Loaded
 
 NORTH, EAST, SOUTH, WEST, GRAB = 0, 1, 2, 3, 4
 MOVES = ((-1, 0), (0, 1), (1, 0), (0, -1), (0, 0))
 OBJECT_LETTERS = "RBGYCM"
 _OBJECT_COLOURS = ((200, 60, 60), (60, 90, 210), (60, 170, 60), (220, 200, 40), (40, 190, 200), (190, 60, 190))
 
+
+#: the most cells a world may have (each reset draws a permutation of them)
+MAX_CELLS = 1_000_000
 
 class MarkerPerception:
     """``P: S_e × C → S_i`` of :class:`AliasingWorld`: a marker on object ``c``.
@@ -144,6 +150,9 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         self.height = v.check_int("height", height, 2, where=where)
         self.width = v.check_int("width", width, 2, where=where)
         self.n_objects = v.check_int("n_objects", n_objects, 2, len(OBJECT_LETTERS), where=where)
+        if self.height * self.width > MAX_CELLS:  # every reset draws a permutation of the cells
+            raise ConfigError(f"{where}: {height}×{width} = {self.height * self.width:,} cells; at most "
+                              f"{MAX_CELLS:,} are allowed")  # fmt: skip
         if self.n_objects + 1 > self.height * self.width:
             raise ConfigError(f"{where}: {self.n_objects} objects and the agent do not fit on {height}×{width} cells")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -206,9 +215,9 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         self.agent, self.objects, self.target = agent, objects, target
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        a = int(action)
-        if not 0 <= a < len(MOVES):
-            raise ConfigError(f"AliasingWorld.step: action {action!r} is not in Discrete({len(MOVES)})")
+        if not self._was_reset:
+            raise need_reset("AliasingWorld")
+        a = discrete_action("AliasingWorld", action, len(MOVES))
         grabbed = -1
         if a == GRAB:
             if self.agent in self.objects:
@@ -226,11 +235,17 @@ class AliasingWorld(WindowedEnv[np.ndarray, int]):
         return {"agent": list(self.agent), "objects": [list(o) for o in self.objects], "target": self.target}
 
     def set_state(self, state: dict[str, Any]) -> None:
-        try:
-            world = {"agent": state["agent"], "objects": state["objects"], "target": state["target"]}
-            self._apply_options(world, where="AliasingWorld.set_state", agent_on_object=True)
-        except (KeyError, TypeError) as exc:
-            raise ConfigError(f"AliasingWorld.set_state: {state!r} is not a world state ({exc})") from None
+        """Restore :meth:`get_state` (every value checked first: a SaveFileError naming it); the
+        agent may stand on an object (play puts it there before a grab), objects have cells
+        of their own."""
+        where = "AliasingWorld state"
+        cell = Items((Int(0, self.height - 1), Int(0, self.width - 1)))
+        d = checked(where, state, Record({"agent": cell, "objects": Seq(cell, length=self.n_objects),
+                                          "target": Int(0, self.n_objects - 1)}))  # fmt: skip
+        objects = [tuple(o) for o in d["objects"]]
+        if len(set(objects)) != len(objects):
+            raise Loaded(where).fail(f"'objects' = {d['objects']} share a cell")
+        self.agent, self.objects, self.target = tuple(d["agent"]), objects, d["target"]
 
     # ------------------------------------------------------------------ pictures
     def render(self) -> Any:

@@ -26,6 +26,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fuzzyrl import validation as v
+from fuzzyrl.envs.actions import box_action
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.rewards import obstacle_avoidance_reward
 from fuzzyrl.envs.robot.robot import RobotParams
@@ -106,7 +107,8 @@ class RobotObstacleAvoidance(RobotEnv):
         self.action_space = steer_speed_box(p)
 
     def _command(self, action: Any) -> tuple[float, float]:
-        return command_steer_speed(action)
+        steer, speed = box_action("RobotObstacleAvoidance", action, self.action_space, clip=True)
+        return steer, speed
 
     def _observation(self) -> np.ndarray:
         d = self.distances

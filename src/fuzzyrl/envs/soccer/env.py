@@ -8,11 +8,13 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
+from fuzzyrl.envs.state_checks import check_soccer_env_state
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.validation import check_choice
@@ -292,10 +294,8 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     def step(self, action: int) -> tuple[np.int64, float, bool, bool, dict[str, Any]]:
         g = self.game
         if g is None:
-            raise RuntimeError("call reset() before step()")
-        a = int(action)
-        if not 0 <= a < self.n_actions:
-            raise ValueError(f"action {action!r} is outside Discrete({self.n_actions})")
+            raise need_reset("SimpleSoccerEnv")
+        a = discrete_action("SimpleSoccerEnv", action, self.n_actions)
         if g.first_decision() is not None:
             if self.n_actions == 128:
                 mask = dp.act_components(a, self.params.act_semantics)
@@ -338,12 +338,15 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         }
 
     def set_state(self, d: dict[str, Any]) -> None:
+        """Restore :meth:`get_state`; every entry is checked first (a SaveFileError naming it)."""
+        handlers = make_handlers(self.learners, self.opponent, self.team)
+        d = check_soccer_env_state(d, self.params, handlers, self.np_random)
         self.np_random.bit_generator.state = d["rng"]
         if d["game"] is None:
             self.game = None
         else:
             self.game = self._new_game()
-            self.game.set_state(d["game"])
+            self.game.set_state(d["game"], trusted=True)
         self._episode_start = int(d["episode_start"])
         self._state = int(d["state"])
         self._carry = float(d.get("carry", 0.0))
