@@ -229,7 +229,7 @@ class CompiledGreedySuccess(GreedySuccess):
         actions = np.ascontiguousarray(key, dtype=np.int64)
         st = rk.read_state(self.env)
         for start in self._starts:
-            yield bool(_greedy_reached(self._task, st, *self._arrays, self._scratch, self._obs, self._turns,
+            yield bool(_greedy_reached(self._task, st, *self._arrays, self._scratch, self._obs, self._turns,  # type: ignore[call-arg,arg-type]
                                        self.env.grid.arrays, actions, start, self.max_steps))
         rk.write_state(self.env, st)
 

@@ -76,7 +76,7 @@ class SectorGrid:
     def index(self, e_pos: float, e_ang: float) -> int:
         """The state index of ``(E_pos, E_ang)``; an angle exactly on an edge goes to the
         ahead side (edges are closed towards 0)."""
-        return int(sector_index(*self.arrays, float(e_pos), float(e_ang)))
+        return int(sector_index(*self.arrays, float(e_pos), float(e_ang)))  # type: ignore[call-arg,arg-type]
 
     def describe(self) -> list[str]:
         """One line per state: its ring and angle interval."""
