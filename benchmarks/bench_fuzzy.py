@@ -2,7 +2,7 @@
 
 System: 2 inputs on [0, 1], 3 triangular sets each (L, M, H), 9 rules ``IF a IS x AND b IS
 y THEN r IS ...``; center average / Takagi–Sugeno with constant conclusions 0, 0.5, 1
-(SPEC §5 eq. 3): product AND, weighted average.  Batch of 10^5 random inputs.
+(Zhai et al. 2009, eq. 3): product AND, weighted average.  Batch of 10^5 random inputs.
 
 * pyfuzzylite 8's array path (``engine.process()`` on arrays of inputs), the same system
   (``Constant`` conclusions, ``AlgebraicProduct``, ``WeightedAverage``);

@@ -8,7 +8,7 @@
 (d) for scale, the readable Python match (``SoccerGame``) and the env on it.
 
 The book's own C++ (chapter 4, g++ -O2, headless) runs about 330,000 ticks/s on one core of
-this machine (SOCCER_FACTS §3); the targets are (a) ≥ 150,000, (b) ≥ 330,000 per core, (c) ≥
+this machine (measured once with Buckland's published source); the targets are (a) ≥ 150,000, (b) ≥ 330,000 per core, (c) ≥
 100,000.  Wall-clock rates are noisy on a shared machine: each row also gives the rate per
 second of the process's CPU time, and the best of ``--repeats`` runs.
 
@@ -149,7 +149,7 @@ def speed_table(rates: dict[str, list[tuple[float, float]]]) -> Table:
         t.add(label, wall, cpu, ratio_range([c / CPP_TICKS_PER_SECOND for c in cpus]),
               f"{target:,}" if target else "", verdict(cpus, target) if target else "")  # fmt: skip
     t.notes.append(f"The book's chapter-4 C++ (g++ -O2, headless) runs about {CPP_TICKS_PER_SECOND:,} ticks/s on one "
-                   "core of this machine (SOCCER_FACTS §3).  Scripted red against scripted blue; the env answers "
+                   "core of this machine (measured once with Buckland's published source).  Scripted red against scripted blue; the env answers "
                    "each of red's decisions with the default's 4-action choice.")  # fmt: skip
     return t
 

@@ -4,7 +4,7 @@
     kernel specialised on the algorithm and on the world being deterministic; uniforms
     drawn from the env's and the agent's NumPy generators in blocks; random tie-breaking,
     schedules, Gymnasium parity, the generic path's numbers);
-(d) the issue's reference: a hand-written Numba loop over the same cliff, written the
+(d) the reference: a hand-written Numba loop over the same cliff, written the
     plain way — the dynamics hard-coded (``divmod``, the cliff row sends back to the start
     with -100), an inline xorshift64 generator, ε-greedy with the same rule as ours
     (explore if ``u < ε``, then ``floor(u · 4)``), ties among the maxima broken at random
@@ -20,7 +20,7 @@
     OrderEnforcing, PassiveEnvChecker: the same stack for both loops);
 (c) a plain Python + Gymnasium loop on the same env objects: ε-greedy with
     ``rng.random()`` / ``rng.integers``, ``np.argmax`` over a NumPy Q-table row (first
-    maximum), ``np.max`` for the target; the issue asks (b) ≥ 1.3 × (c).
+    maximum), ``np.max`` for the target; the target is (b) ≥ 1.3 × (c).
 
 ε = 0.1, α = 0.5, γ = 1 (FrozenLake γ = 0.95).  Every repetition learns from a fresh
 Q-table (the agents' construction and a compiling warm-up are not timed).  The machine is

@@ -1,5 +1,5 @@
 """The table "Restoring them one at a time" of docs/SOCCER.md: the book's behaviours switched on
-one after another (``SoccerParams`` switches, issue 12 §2), scripted team against scripted team.
+one after another (``SoccerParams`` switches, docs/SOCCER.md), scripted team against scripted team.
 
 Each row plays ``--seeds`` matches of ``--ticks`` ticks (``simulate_batch``, seeds 100, 101, …)
 and prints goals per 100k ticks per side, ticks per goal, the score, shots per 100k ticks,
