@@ -53,3 +53,20 @@ def test_show_reports_bad_files(tmp_path: Path, capsys: pytest.CaptureFixture[st
     f.write_text("FUNCTION_BLOCK x\nVAR_INPUT\n  a REAL;\nEND_VAR\n")
     assert run(_parse(["fuzzy", "show", str(f), "--out", str(tmp_path)])) == 2
     assert f"{f}:3:5:" in capsys.readouterr().err
+
+
+def test_show_replaces_a_planted_link_and_never_writes_through_it(tmp_path: Path) -> None:
+    # before: savefig(path) followed a symbolic link planted at the picture's name and
+    # overwrote its target
+    f = tmp_path / "goal.fcl"
+    f.write_text(write_fcl(load_builtin("robot_goal_seeking")))
+    pics = tmp_path / "pics"
+    pics.mkdir()
+    victim = tmp_path / "victim.txt"
+    victim.write_text("keep me")
+    (pics / "robot_goal_seeking_E_ang.png").symlink_to(victim)
+    args = _parse(["fuzzy", "show", str(f), "--out", str(pics)])
+    assert args.func(args) == 0
+    assert victim.read_text() == "keep me"
+    picture = pics / "robot_goal_seeking_E_ang.png"
+    assert not picture.is_symlink() and picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -71,13 +71,20 @@ def _show(file: str, out: Path) -> int:
 
 
 def _draw(make: Any, path: Path, what: str) -> None:
-    """Draw and save one picture; a range matplotlib cannot draw is a one-line ConfigError."""
+    """Draw and save one picture; a range matplotlib cannot draw is a one-line ConfigError.
+    The PNG is written through a fresh temporary file renamed over ``path``, so a link planted
+    at ``path`` is replaced, never written through."""
+    import io
+
     import matplotlib.pyplot as plt
 
     from fuzzyrl.errors import ConfigError
+    from fuzzyrl.savefile import atomic_write_bytes
 
     try:
-        make().savefig(path, dpi=100)
+        buf = io.BytesIO()
+        make().savefig(buf, format="png", dpi=100)
+        atomic_write_bytes(path, buf.getvalue())
     except (ValueError, OverflowError, ZeroDivisionError) as exc:
         raise ConfigError(f"cannot draw {what}: {' '.join(str(exc).split())[:200]}") from None
     finally:
