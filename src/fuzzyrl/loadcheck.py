@@ -49,7 +49,7 @@ class Loaded:
     def table(self, name: str, value: Any, keys: set[str] | None = None) -> dict[str, Any]:
         """An object (with exactly ``keys`` when given)."""
         if not isinstance(value, dict):
-            raise self.fail(f"{name!r} is {_show(value)}, not an object")
+            raise self.fail(f"{name!r} is {brief(value)}, not an object")
         if keys is not None and set(value) != keys:
             raise self.fail(f"{name!r} has the entries {sorted(value)}; expected {sorted(keys)}")
         return value
@@ -62,7 +62,7 @@ class Loaded:
     def integer(self, name: str, value: Any, low: int = 0, high: int = MAX_COUNT) -> int:
         """An integer (JSON int or integral ndarray value; never a bool) in ``[low, high]``."""
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
-            raise self.fail(f"{name!r} is {_show(value)}, not an integer")
+            raise self.fail(f"{name!r} is {brief(value)}, not an integer")
         out = int(value)
         if not low <= out <= high:
             raise self.fail(f"{name!r} = {out} is outside [{low}, {high}]")
@@ -78,7 +78,7 @@ class Loaded:
     def number(self, name: str, value: Any, low: float = -math.inf, high: float = math.inf) -> float:
         """A finite number in ``[low, high]``."""
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.integer | np.floating):
-            raise self.fail(f"{name!r} is {_show(value)}, not a number")
+            raise self.fail(f"{name!r} is {brief(value)}, not a number")
         out = float(value)
         if not math.isfinite(out) or not low <= out <= high:
             raise self.fail(f"{name!r} = {out!r} is not a finite number in [{low}, {high}]")
@@ -86,12 +86,12 @@ class Loaded:
 
     def flag(self, name: str, value: Any) -> bool:
         if not isinstance(value, bool):
-            raise self.fail(f"{name!r} is {_show(value)}, not true or false")
+            raise self.fail(f"{name!r} is {brief(value)}, not true or false")
         return value
 
     def text(self, name: str, value: Any) -> str:
         if not isinstance(value, str):
-            raise self.fail(f"{name!r} is {_show(value)}, not a string")
+            raise self.fail(f"{name!r} is {brief(value)}, not a string")
         return value
 
     def seed(self, name: str, value: Any) -> int:
@@ -165,7 +165,7 @@ class Loaded:
         except (TypeError, ValueError, OverflowError):
             ok = False
         if not ok:
-            raise self.fail(f"{name} = {_show(value)} is not in the observation space {space}")
+            raise self.fail(f"{name} = {brief(value)} is not in the observation space {space}")
         return value
 
     # ------------------------------------------------------------------ building
@@ -203,7 +203,8 @@ class Loaded:
         return np.random.Generator(bitgen)
 
 
-def _show(value: Any) -> str:
+def brief(value: Any) -> str:
+    """``repr(value)``, cut to 60 characters: how error messages show an untrusted value."""
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 

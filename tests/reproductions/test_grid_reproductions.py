@@ -117,11 +117,11 @@ def test_complete_state_tables_follow_the_env_step_for_step() -> None:
     for _ in range(3000):
         s = int(np.ravel_multi_index(tuple(obs), dims))
         a = int(rng.integers(5))
-        obs, r, term, _, _ = env.step(a)
+        obs, r, term, trunc, _ = env.step(a)
         assert tables.next_state[s, a, 0] == np.ravel_multi_index(tuple(obs), dims)
         assert tables.reward[s, a, 0] == r and tables.terminal[s, a, 0] == term
         grabs += term
-        if term:
+        if term or trunc:  # a truncated episode needs a reset too before the next step
             obs, _ = env.reset()
     assert grabs > 20
 

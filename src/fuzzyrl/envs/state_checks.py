@@ -36,7 +36,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from fuzzyrl.loadcheck import MAX_COUNT, Loaded, _show
+from fuzzyrl.loadcheck import MAX_COUNT, Loaded, brief
 
 
 class Spec(Protocol):
@@ -125,7 +125,7 @@ def _as_list(chk: Loaded, name: str, value: Any) -> list[Any]:
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if not isinstance(value, list | tuple):
-        raise chk.fail(f"{name!r} is {_show(value)}, not a list")
+        raise chk.fail(f"{name!r} is {brief(value)}, not a list")
     return list(value)
 
 
@@ -194,11 +194,11 @@ class Record:
 
     def check(self, chk: Loaded, name: str, value: Any) -> dict[str, Any]:
         if not isinstance(value, dict):
-            raise chk.fail(f"{name or 'the state'!r} is {_show(value)}, not an object")
+            raise chk.fail(f"{name or 'the state'!r} is {brief(value)}, not an object")
         unknown = [k for k in value if k not in self.fields and k not in self.optional]
         if unknown:
             allowed = sorted([*self.fields, *self.optional])
-            raise chk.fail(f"{name or 'the state'!r} has the unknown entry {_show(unknown[0])}; allowed: {allowed}")
+            raise chk.fail(f"{name or 'the state'!r} has the unknown entry {brief(unknown[0])}; allowed: {allowed}")
         missing = [k for k in self.fields if k not in value]
         if missing:
             raise chk.fail(f"entry {_join(name, missing[0])!r} is missing")
@@ -325,7 +325,7 @@ def match_schema(params: Any, tick_start: bool = True) -> Record:
             elif m == c.MSG_PASS_TO_ME:
                 extra = player.check(chk, f"{name}[2]", row[2])
             elif row[2] is not None:
-                raise chk.fail(f"{name}[2] = {_show(row[2])}: a {c.MESSAGE_NAMES[m]} message carries nothing (null)")
+                raise chk.fail(f"{name}[2] = {brief(row[2])}: a {c.MESSAGE_NAMES[m]} message carries nothing (null)")
             else:
                 extra = None
             out = [r, m, extra]

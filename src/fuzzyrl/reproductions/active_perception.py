@@ -96,6 +96,7 @@ def full_state_tables(height: int = 5, width: int = 5) -> tuple[TransitionTables
     state).  The state is set on the env's attributes: ``set_state`` refuses an agent on an
     object."""
     world = AliasingWorld(height=height, width=width)
+    world.reset(seed=0)  # a step needs a reset first; every state below is then set by hand
     dims = np.asarray([world.height, world.width] * (world.n_objects + 1) + [world.n_objects])
     n_s, n_a = int(np.prod(dims)), 5  # north, east, south, west, grab
     nxt = np.repeat(np.arange(n_s, dtype=np.int64)[:, None, None], n_a, axis=1)

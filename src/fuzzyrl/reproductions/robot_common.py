@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -80,11 +80,17 @@ class GreedySuccess:
         self._rate: dict[bytes, float] = {}
         self._passes: dict[tuple[bytes, float], bool] = {}
 
+    def _reached(self, key: np.ndarray, policy: Callable[[Any], Any]) -> Iterator[bool]:
+        """Whether ``policy`` reaches the target from each start, in order, lazily (so
+        :meth:`passes` can stop early); a subclass may roll out another way."""
+        for p in self.starts:
+            yield rollout(self.env, policy, p, max_steps=self.max_steps).reached
+
     def __call__(self, key: np.ndarray, policy: Callable[[Any], Any]) -> float:
         """The share of the starts from which ``policy`` reaches the target."""
         k = np.ascontiguousarray(key).tobytes()
         if k not in self._rate:
-            self._rate[k] = success_rate(self.env, policy, self.starts, self.max_steps)
+            self._rate[k] = float(np.mean(list(self._reached(key, policy))))
         return self._rate[k]
 
     def passes(self, key: np.ndarray, policy: Callable[[Any], Any], level: float) -> bool:
@@ -94,8 +100,8 @@ class GreedySuccess:
             return self._rate[k] >= level
         if (k, level) not in self._passes:
             allowed, failed = int(np.floor((1.0 - level) * len(self.starts) + 1e-9)), 0
-            for p in self.starts:
-                failed += not rollout(self.env, policy, p, max_steps=self.max_steps).reached
+            for reached in self._reached(key, policy):
+                failed += not reached
                 if failed > allowed:
                     break
             self._passes[(k, level)] = failed <= allowed

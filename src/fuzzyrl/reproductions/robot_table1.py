@@ -35,7 +35,7 @@ turn angle, and eq. 7 given only at the end (+4 target, −3 collision, 0 otherw
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -225,32 +225,15 @@ class CompiledGreedySuccess(GreedySuccess):
         self._obs = np.empty(rk.OBS_SIZE[rk.GOAL])
         self._turns = np.asarray(env.turns, dtype=np.float64)
 
-    def _reached(self, key: np.ndarray) -> Any:
+    def _reached(self, key: np.ndarray, policy: Callable[[Any], Any]) -> Iterator[bool]:
         actions = np.ascontiguousarray(key, dtype=np.int64)
         st = rk.read_state(self.env)
-        for start in self._starts:
-            yield bool(_greedy_reached(self._task, st, *self._arrays, self._scratch, self._obs, self._turns,  # type: ignore[call-arg,arg-type]
-                                       self.env.grid.arrays, actions, start, self.max_steps))
-        rk.write_state(self.env, st)
-
-    def __call__(self, key: np.ndarray, policy: Callable[[Any], Any]) -> float:
-        k = np.ascontiguousarray(key).tobytes()
-        if k not in self._rate:
-            self._rate[k] = float(np.mean(list(self._reached(key))))
-        return self._rate[k]
-
-    def passes(self, key: np.ndarray, policy: Callable[[Any], Any], level: float) -> bool:
-        k = np.ascontiguousarray(key).tobytes()
-        if k in self._rate:
-            return self._rate[k] >= level
-        if (k, level) not in self._passes:
-            allowed, failed = int(np.floor((1.0 - level) * len(self.starts) + 1e-9)), 0
-            for reached in self._reached(key):
-                failed += not reached
-                if failed > allowed:
-                    break
-            self._passes[(k, level)] = failed <= allowed
-        return self._passes[(k, level)]
+        try:
+            for start in self._starts:
+                yield bool(_greedy_reached(self._task, st, *self._arrays, self._scratch, self._obs,  # type: ignore[call-arg,arg-type]
+                                           self._turns, self.env.grid.arrays, actions, start, self.max_steps))
+        finally:  # also when passes() stops early
+            rk.write_state(self.env, st)
 
 
 @dataclass
