@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,6 +30,16 @@ def _cmd_agents(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not a positive integer")
+    return value
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from fuzzyrl.reproductions import REPRODUCTIONS, run_reproduction
 
@@ -37,12 +48,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             print(f"{rep.name:14s} {rep.title}  [{rep.reference}]")
         return 0 if args.list else 2
     names = list(REPRODUCTIONS) if args.name == "all" else [args.name]
-    results = []
-    for name in names:
-        res = run_reproduction(name, args.out, full=args.full, quiet=args.quiet)
-        results.append(res)
-        if not args.quiet:
-            _print_table(res)
+    workers = min(args.workers or (os.cpu_count() or 1), len(names))
+    if workers <= 1:
+        results = []
+        for name in names:
+            results.append(run_reproduction(name, args.out, full=args.full, quiet=args.quiet))
+            if not args.quiet:
+                _print_table(results[-1])
+    else:
+        results = _reproduce_in_pool(names, workers, args)
     if args.name == "all":
         from fuzzyrl.experiments.report import write_report, write_results_md
 
@@ -51,6 +65,43 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         write_results_md(results, md, runs_root=Path(args.out), copy_figures=bool(args.results_md))
         print(f"report: {path}\nsummary: {md}")
     return 0
+
+
+def _longest_first(names: list[str], out: Path) -> list[str]:
+    """``names`` ordered for a pool: by the time each took in the last run written under
+    ``out`` (its ``results.json``), longest first; reproductions never run there come first in
+    their registry order, since their time is unknown."""
+    import json
+
+    def last_seconds(name: str) -> float:
+        try:
+            meta = json.loads((out / name / "results.json").read_text(encoding="utf-8"))["reproduction"]
+            return float(meta["elapsed_seconds"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return float("inf")
+
+    return sorted(names, key=lambda n: -last_seconds(n))
+
+
+def _reproduce_in_pool(names: list[str], workers: int, args: argparse.Namespace) -> list[dict]:
+    """Run reproductions in ``workers`` fresh processes (each reproduction seeds its own
+    generators, so the numbers are the ones of a sequential run); tables are printed as each
+    finishes, the results returned in the order of ``names``."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from fuzzyrl.reproductions import run_reproduction
+
+    done: dict[str, dict] = {}
+    ctx = multiprocessing.get_context("spawn")  # no inherited Numba threads or locks
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        futures = {pool.submit(run_reproduction, n, args.out, args.full, True): n
+                   for n in _longest_first(names, Path(args.out))}  # fmt: skip
+        for fut in as_completed(futures):
+            res = done[futures[fut]] = fut.result()
+            if not args.quiet:
+                _print_table(res)
+    return [done[n] for n in names]
 
 
 def _print_table(res: dict) -> None:
@@ -93,6 +144,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--full", action="store_true", help="use the papers' budgets instead of the quick ones")
     p.add_argument("--out", default="runs", help="root folder for results (default: runs)")
     p.add_argument("--quiet", action="store_true", help="no progress bars or tables")
+    p.add_argument(
+        "--workers", type=_positive_int, default=None,
+        help="with 'all': processes running reproductions side by side (default: one per CPU; 1 runs them "
+             "in this process, with progress bars)",
+    )  # fmt: skip
     p.add_argument(
         "--results-md", metavar="PATH", help="with 'all': also write the markdown summary here (e.g. docs/RESULTS.md)"
     )

@@ -25,8 +25,9 @@ as the per-step path that gives the same numbers.  "Learned"
 * **on-policy** — the episode at which the 20-episode moving average of the reward per step
   (Fig. 2) first comes within 5 % of its plateau (the mean over the last fifth).
 
-Medians over the seeds with 95 % bootstrap intervals.  The absolute counts get no verdict
-(the paper gives neither its sectors, speed, turn angles nor target size); the ordering
+Medians over the seeds with 95 % bootstrap intervals.  The absolute counts are demonstration
+rows without a verdict (the paper gives neither its sectors, speed, turn angles nor target
+size, so our counts cannot test its numbers); the ordering
 "more state–action pairs take more episodes" holds only when the intervals separate in that
 order.  A sensitivity table reruns the greedy criterion with a smaller target, a smaller
 turn angle, and eq. 7 given only at the end (+4 target, −3 collision, 0 otherwise).
@@ -331,7 +332,7 @@ def run(ctx: ReproContext) -> Findings:
             f"episodes to learn, {ns} states / {na} actions", PAPER_EPISODES[(ns, na)], _fmt(ci), None,
             f"median [95% interval] of {len(seeds)} seeds, greedy test after every episode (≥90% of 32 starts), "
             f"ε = {EPSILON}; with the decaying random component {_fmt(dec)}, on-policy criterion {_fmt(onp)}; "
-            "no verdict: the paper does not define its world; the four layouts are ours"))
+            "no verdict: the paper does not define its world; the four layouts are ours", kind="demo"))
     comparisons.append(Comparison(
         "more state-action pairs take more episodes", "yes (3260 < 4100 < 6200 < 8950)",
         "medians " + ", ".join(_fmt(c) for c in greedy) + f"; ordered: {_ordered(greedy)}", None,

@@ -1,0 +1,37 @@
+"""`fuzzyrl reproduce all` runs reproductions side by side in worker processes: the numbers are
+those of a run in this process (each reproduction seeds its own generators)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from fuzzyrl.cli import _longest_first, _reproduce_in_pool
+from fuzzyrl.reproductions import run_reproduction
+
+
+def _without_times(res: dict) -> dict:
+    res = json.loads(json.dumps(res))
+    res["reproduction"].pop("elapsed_seconds")
+    return res
+
+
+def test_pool_gives_the_numbers_of_a_run_in_this_process(tmp_path: Path) -> None:
+    names = ["verification", "maze"]
+    alone = [run_reproduction(n, tmp_path / "alone", quiet=True) for n in names]
+    args = argparse.Namespace(out=str(tmp_path / "pool"), full=False, quiet=True)
+    pooled = _reproduce_in_pool(names, 2, args)
+    assert [r["reproduction"]["name"] for r in pooled] == names  # in the order asked for
+    assert [_without_times(r) for r in pooled] == [_without_times(r) for r in alone]
+    written = json.loads((tmp_path / "pool" / "maze" / "results.json").read_text())
+    assert _without_times(written) == _without_times(alone[1])
+
+
+def test_longest_first_uses_the_last_run_times(tmp_path: Path) -> None:
+    for name, seconds in (("a", 3.0), ("b", 30.0)):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.json").write_text(json.dumps({"reproduction": {"elapsed_seconds": seconds}}))
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "results.json").write_text("{ damaged")
+    assert _longest_first(["a", "b", "c", "d"], tmp_path) == ["c", "d", "b", "a"]
