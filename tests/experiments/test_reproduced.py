@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
+from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments.cli import main
 from fuzzyrl.experiments.reproduced import find_reproductions
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import REPRODUCTIONS, Comparison, Findings, reproduction, run_registered
 
 from .conftest import config_text
@@ -15,9 +19,9 @@ def _tiny(ctx):
     return Findings(
         {"x": 1.0},
         [
-            Comparison("a claim that holds", 1, 1, agrees=True),
-            Comparison("a claim that fails", 1, 2, agrees=False),
-            Comparison("a claim left open", 1, None, agrees=None),
+            Comparison("a claim that holds", 1, 1, verdict=verdicts.proportion(30, 30, 0.5)),
+            Comparison("a claim that fails", 1, 2, verdict=verdicts.proportion(0, 30, 0.5)),
+            Comparison("a claim left open", 1, None, verdict=verdicts.proportion(15, 30, 0.5)),
             Comparison("by construction", 0, 0, agrees=True, kind="sanity"),
             Comparison("a behaviour", "-", "-", kind="demo"),
         ],
@@ -49,3 +53,16 @@ def test_results_lists_reproductions_beside_runs(tmp_path, capsys, monkeypatch):
     cells = [c.strip() for c in line.strip("│ ").split("│")]
     assert cells[:8] == ["tiny-test", "A tiny reproduction", "rl_survey", "quick", "1", "1", "1", "1 demo, 1 sanity"]
     assert json.loads((root / "tiny-test" / "results.json").read_text())["reproduction"]["name"] == "tiny-test"
+
+
+def test_a_claim_without_a_verdict_is_refused(tmp_path):
+    def bare(ctx):
+        return Findings({"x": 1.0}, [Comparison("a bare bool", 1, 1, agrees=True)])
+
+    reproduction("bare-test", "A claim judged by a bare bool", "rl_survey", "§0")(bare)
+    try:
+        with pytest.raises(ConfigError, match="claim rows without a verdict: \\['a bare bool'\\]"):
+            run_registered("bare-test", tmp_path, quiet=True)
+    finally:
+        REPRODUCTIONS.pop("bare-test")
+    assert not (tmp_path / "bare-test" / "results.json").exists()

@@ -215,6 +215,9 @@ def run_registered(
     clash = reserved & set(findings.metrics)
     if clash:
         raise ConfigError(f"reproduction {name!r} uses reserved metric names {sorted(clash)}")
+    unjudged = [c.quantity for c in findings.comparisons if c.kind == "claim" and c.verdict is None]
+    if unjudged:  # a claim names its test, n and margin: an outcome from a bare bool would not
+        raise ConfigError(f"reproduction {name!r}: claim rows without a verdict: {unjudged}")
     result: dict[str, Any] = {
         **findings.metrics,
         "reproduction": {

@@ -52,6 +52,7 @@ from fuzzyrl.envs.robot import kernels as rk
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeekingDiscrete
 from fuzzyrl.envs.robot.sectors import sector_index
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import Interval, above, median_ci
 from fuzzyrl.reproductions.robot_common import GOAL_TEST_STARTS, GreedySuccess, path_figure, plateau_episode, rollout
@@ -344,10 +345,15 @@ def run(ctx: ReproContext) -> Findings:
         comparisons.append(Comparison(f"sensitivity: {label}", "—", "medians " + ", ".join(_fmt(c) for c in vals),
                                       None, f"greedy criterion, ε = {EPSILON}, {len(sens_seeds)} seeds; ordering "
                                       f"holds: {_ordered(vals)}", kind="demo"))
+    n_starts = len(GOAL_TEST_STARTS)
+    reached = int(round(sum(r.final_success * n_starts for r in main["9x3"])))
+    n_greedy = n_starts * len(main["9x3"])
     comparisons.append(Comparison(
         "the learned robot reaches the target from every start (Fig. 1)", "yes",
         f"{metrics['final_success_9x3']:.0%} of test starts (9 states / 3 actions, mean of {len(seeds)} seeds)",
-        metrics["final_success_9x3"] >= LEARNED))
+        verdict=verdicts.proportion(reached, n_greedy, LEARNED, unit="greedy runs (seeds × starts)"),
+        note=f"the final greedy policy from each of the {n_starts} test starts of every seed; the claim is read as "
+             f"a success rate of at least {LEARNED:.0%} (Fig. 1 shows paths from a few starts)"))
     labels = [f"{ns}x{na}" for ns, na in SETS]
     ctx.write_curve("table1.csv", {"set": labels, "paper": [PAPER_EPISODES[x] for x in SETS],
                                    **{f"{k}_{j}": [c[i] for c in v] for k, v in cis.items()
