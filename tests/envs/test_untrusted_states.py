@@ -126,7 +126,7 @@ def mutated(draw: st.DrawFn, base: dict[str, Any]) -> dict[str, Any]:
         old = parent[key]
         kind = draw(st.sampled_from(["hostile", "nudge", "int", "delete", "extra", "grow"]))
         if kind == "hostile":
-            parent[key] = draw(st.sampled_from(HOSTILE))
+            parent[key] = copy.deepcopy(draw(st.sampled_from(HOSTILE)))  # never share (and grow) a HOSTILE value
         elif kind == "nudge" and isinstance(old, int | float) and not isinstance(old, bool):
             parent[key] = old + draw(st.sampled_from([-1, 1, -3, 3, 0.25, -100, 100]))
         elif kind == "int":
@@ -142,7 +142,7 @@ def mutated(draw: st.DrawFn, base: dict[str, Any]) -> dict[str, Any]:
         elif kind == "grow" and isinstance(old, list):
             old.append(copy.deepcopy(old[-1]) if old else 0)
         else:
-            parent[key] = draw(st.sampled_from(HOSTILE))
+            parent[key] = copy.deepcopy(draw(st.sampled_from(HOSTILE)))  # never share (and grow) a HOSTILE value
     return state
 
 
