@@ -30,16 +30,6 @@ def _cmd_agents(args: argparse.Namespace) -> int:
     return 0
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} is not a positive integer")
-    return value
-
-
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from fuzzyrl.reproductions import REPRODUCTIONS, run_reproduction
 
@@ -127,6 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="fuzzyrl", description="Reinforcement learning with fuzzy knowledge: worlds, learners, reproductions."
     )
     from fuzzyrl import __version__
+    from fuzzyrl.experiments.cli import positive_int
 
     parser.add_argument("--version", action="version", version=f"fuzzyrl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -145,7 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="runs", help="root folder for results (default: runs)")
     p.add_argument("--quiet", action="store_true", help="no progress bars or tables")
     p.add_argument(
-        "--workers", type=_positive_int, default=None,
+        "--workers", type=positive_int, default=None,
         help="with 'all': processes running reproductions side by side (default: one per CPU; 1 runs them "
              "in this process, with progress bars)",
     )  # fmt: skip

@@ -51,7 +51,8 @@ def _guard(cmd: str, fn: Command) -> Command:
     return wrapped
 
 
-def _positive_int(text: str) -> int:
+def positive_int(text: str) -> int:
+    """An argparse type: an integer of at least 1 (the CLI's counts: workers, seeds, windows)."""
     try:
         n = int(text)
     except ValueError:
@@ -88,7 +89,7 @@ def _execution_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help=f"worker processes (default: every core, {os.cpu_count()} here)",
     )
@@ -109,7 +110,7 @@ def _execution_options(p: argparse.ArgumentParser) -> None:
         "(VALUE is a TOML value, or a bare word as a string; checked like the file); repeatable",
     )
     p.add_argument(
-        "--seeds", type=_positive_int, default=None, metavar="N", help="run seeds 0 … N−1 instead of the file's seeds"
+        "--seeds", type=positive_int, default=None, metavar="N", help="run seeds 0 … N−1 instead of the file's seeds"
     )
     p.add_argument(
         "--dry-run",
@@ -291,7 +292,7 @@ def add_parsers(subparsers: Any) -> None:
         "--y", default="mean_return_last_k", help="metric of --plot (default mean_return_last_k)"
     )
     res.add_argument(
-        "--smooth", type=_positive_int, default=1, help="moving-average window of --plot"
+        "--smooth", type=positive_int, default=1, help="moving-average window of --plot"
     )
     res.set_defaults(func=_guard("results", cmd_results))
 
