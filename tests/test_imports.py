@@ -108,3 +108,16 @@ def test_no_import_circle_in_experiments() -> None:
         if node not in state:
             visit(node, [node])
     assert not cycles, "import circles in experiments/:\n" + "\n".join(cycles)
+
+
+def test_the_cli_and_the_reproductions_registry_do_not_compile_the_soccer_engine() -> None:
+    # importing the compiled match compiles a few dozen kernels (minutes on a cold cache):
+    # `fuzzyrl --help`, `reproduce --list` and every worker of `reproduce all` used to pay it
+    import subprocess
+    import sys
+
+    code = ("import sys, fuzzyrl.cli, fuzzyrl.reproductions, fuzzyrl.envs.soccer as s; "
+            "fuzzyrl.cli.build_parser(); assert s.SoccerParams; "
+            "print(sorted(m for m in sys.modules if m.endswith(('compiled_fsm', 'soccer.compiled', 'soccer.env'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

@@ -38,8 +38,6 @@ import numpy as np
 
 from fuzzyrl.agents import QLearning
 from fuzzyrl.envs.soccer import decision as dp
-from fuzzyrl.envs.soccer.compiled import CompiledMatch
-from fuzzyrl.envs.soccer.env import SimpleSoccerEnv
 from fuzzyrl.envs.soccer.learned import save_learner_tables
 from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.experiments.plots import figure_axes
@@ -111,6 +109,8 @@ class ScriptedMatch:
 
     def __init__(self, policy: dp.TablePolicy | None, seed: int, semantics: str = "fuzzyrl",
                  players: tuple[int, ...] = (1, 2, 3, 4)) -> None:  # fmt: skip
+        from fuzzyrl.envs.soccer.compiled import CompiledMatch  # here: importing the engine compiles it
+
         handlers: list[Any] = [policy if i in players else None for i in range(5)] + [None] * 5
         self.game = CompiledMatch(np.random.default_rng(seed), SoccerParams(act_semantics=semantics), handlers)
         self.scorers: list[int] = []
@@ -141,6 +141,8 @@ class LearnerMatch:
 
     def __init__(self, actions: int, seed: int, semantics: str = "fuzzyrl", tables: str = "shared", team: int = 0,
                  macro_actions: tuple[int, int, int, int] | None = None) -> None:  # fmt: skip
+        from fuzzyrl.envs.soccer.env import SimpleSoccerEnv  # here: importing the engine compiles it
+
         self.env = SimpleSoccerEnv(actions=actions, goal_ends_episode=False, team=team, macro_actions=macro_actions,
                                    params=SoccerParams(act_semantics=semantics))  # fmt: skip
         n_agents = 1 if tables == "shared" else 4

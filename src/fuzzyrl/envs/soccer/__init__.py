@@ -11,20 +11,41 @@ and PettingZoo faces.
 
 from __future__ import annotations
 
-from typing import Any
+import importlib
+from typing import TYPE_CHECKING, Any
 
-from fuzzyrl.envs.soccer.compiled import CompiledMatch, simulate, simulate_batch
-from fuzzyrl.envs.soccer.decision import (
-    DEFAULT_ACTIONS,
-    TablePolicy,
-    default_policy,
-    random_policy,
-    scripted_with_exploration,
-    table_policy,
-)
-from fuzzyrl.envs.soccer.env import SimpleSoccerEnv
-from fuzzyrl.envs.soccer.game import EXTERNAL, SoccerGame
-from fuzzyrl.envs.soccer.params import SoccerParams
+if TYPE_CHECKING:  # the names below are imported on first use (PEP 562): the engine compiles
+    # a few dozen kernels when its module is first imported, which `fuzzyrl --help` or a
+    # reproduction without soccer should not pay
+    from fuzzyrl.envs.soccer.compiled import CompiledMatch, simulate, simulate_batch
+    from fuzzyrl.envs.soccer.decision import (
+        DEFAULT_ACTIONS,
+        TablePolicy,
+        default_policy,
+        random_policy,
+        scripted_with_exploration,
+        table_policy,
+    )
+    from fuzzyrl.envs.soccer.env import SimpleSoccerEnv
+    from fuzzyrl.envs.soccer.game import EXTERNAL, SoccerGame
+    from fuzzyrl.envs.soccer.params import SoccerParams
+
+_WHERE = {
+    **dict.fromkeys(("CompiledMatch", "simulate", "simulate_batch"), "compiled"),
+    **dict.fromkeys(("DEFAULT_ACTIONS", "TablePolicy", "default_policy", "random_policy", "scripted_with_exploration",
+                     "table_policy"), "decision"),
+    "SimpleSoccerEnv": "env",
+    **dict.fromkeys(("EXTERNAL", "SoccerGame"), "game"),
+    "SoccerParams": "params",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WHERE:
+        value = getattr(importlib.import_module(f"fuzzyrl.envs.soccer.{_WHERE[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def parallel_env(**kwargs: Any) -> Any:
