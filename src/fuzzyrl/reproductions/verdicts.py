@@ -606,16 +606,22 @@ def direction(
     return Verdict("inconclusive", test, n_text, margin, estimate, note)
 
 
+def _margin_text(margin: float, scale: str, of: str = "") -> str:
+    """How a row states its margin: multiplicative on the log scale, ± on the linear one."""
+    if scale == "log":
+        return f"within ×/÷ {fmt(math.exp(margin))}{of}" + ("" if of else f" (±{fmt(margin)} on the log scale)")
+    return f"±{fmt(margin)}{of}"
+
+
 def _tost(
     diff: float, se: float, df: float, margin: float, alpha: float, scale: str, test: str, n_text: str, label: str,
     unit: str, n_per: int,
 ) -> Verdict:  # fmt: skip
     lo, hi = _t_interval(diff, se, df, alpha)
+    margin_text = _margin_text(margin, scale)
     if scale == "log":
-        margin_text = f"within ×/÷ {fmt(math.exp(margin))} (±{fmt(margin)} on the log scale)"
         estimate = f"{label} = {_ci(math.exp(diff), math.exp(lo), math.exp(hi))} ({_level(alpha)} interval, log scale)"
     else:
-        margin_text = f"±{fmt(margin)}"
         estimate = f"{label} = {_ci(diff, lo, hi)} ({_level(alpha)} interval)"
     if -margin < lo and hi < margin:
         return Verdict("agrees", test, n_text, margin_text, estimate)
@@ -739,9 +745,7 @@ def single_run(
     estimate = (
         f"our runs {fmt(back(m))}, one new run in [{fmt(back(lo))}, {fmt(back(hi))}]; paper {fmt(float(paper_value))}"
     )
-    margin_text = (
-        f"within ×/÷ {fmt(math.exp(margin))} of the paper" if scale == "log" else f"±{fmt(margin)} of the paper"
-    )
+    margin_text = _margin_text(margin, scale, of=" of the paper")
     n_text = f"{x.size} {unit}"
     if p - margin < lo and hi < p + margin:
         return Verdict("agrees", test, n_text, margin_text, estimate)
