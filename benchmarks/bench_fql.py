@@ -22,7 +22,7 @@ from common import Table, print_tables, ratio_range, verdict  # noqa: E402
 
 import fuzzyrl  # noqa: E402, F401
 from fuzzyrl.agents import LinearRewardPenalty  # noqa: E402
-from fuzzyrl.agents.automata_batch import automata_batch  # noqa: E402
+from fuzzyrl.agents.compiled.automata import automata_batch  # noqa: E402
 from fuzzyrl.envs.bandits import BernoulliBandit  # noqa: E402
 from fuzzyrl.reproductions import robot_fql_goal as goal  # noqa: E402
 from fuzzyrl.reproductions import robot_obstacle_avoidance as avoid  # noqa: E402

@@ -75,15 +75,17 @@ def test_fuzzy_show_finds_a_builtin_by_name(tmp_path: Path, capsys: pytest.Captu
 
 
 def test_the_dynamic_programming_solvers_the_readme_names_are_functions() -> None:
-    """Before: ``fuzzyrl.agents.value_iteration`` was a module (TypeError: not callable)."""
+    """The solvers are functions of ``fuzzyrl.planning`` (and ``fuzzyrl.agents``), not the modules
+    of the same names (a TypeError: not callable, once)."""
     import gymnasium as gym
 
     import fuzzyrl.agents
+    import fuzzyrl.planning
 
     env = gym.make("fuzzyrl/CliffWorld-v0")
-    v, q = fuzzyrl.agents.value_iteration(env, 0.9)
-    v2, q2, policy = fuzzyrl.agents.policy_iteration(env, 0.9)
+    v, q = fuzzyrl.planning.value_iteration(env, 0.9)
+    v2, q2, policy = fuzzyrl.planning.policy_iteration(env, 0.9)
     assert q.shape == (48, 4) and abs(v - v2).max() < 1e-6
     assert float(fuzzyrl.agents.value_loss(env, q, 0.9).max()) < 1e-6
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert "fuzzyrl.agents.value_iteration(env, gamma)" in readme
+    assert "fuzzyrl.planning.value_iteration(env, gamma)" in readme

@@ -64,7 +64,7 @@ FILES = sorted(SRC.rglob("*.py"))
 
 def test_the_scan_sees_the_package() -> None:
     assert len(FILES) > 100
-    assert any(m == "fuzzyrl.agents.interaction" for f in FILES for m, _, _ in _imports(f))
+    assert any(m == "fuzzyrl.training.interaction" for f in FILES for m, _, _ in _imports(f))
 
 
 def test_no_private_name_is_imported_across_packages() -> None:

@@ -7,7 +7,7 @@ import argparse
 import json
 from pathlib import Path
 
-from fuzzyrl.cli import _longest_first, _reproduce_in_pool
+from fuzzyrl.cli.main import _longest_first, _reproduce_in_pool
 from fuzzyrl.reproductions import run_reproduction
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fuzzyrl.agents import LinearRewardInaction, LinearRewardPenalty
-from fuzzyrl.agents.automata_batch import automata_batch
+from fuzzyrl.agents.compiled.automata import automata_batch
 from fuzzyrl.envs.bandits import BernoulliBandit
 
 ARMS = (0.5, 0.4, 0.3, 0.6, 0.2, 0.8)

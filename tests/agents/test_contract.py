@@ -20,10 +20,10 @@ import fuzzyrl.agents  # noqa: F401  (registers every learner)
 import fuzzyrl.agents.active_perception  # noqa: F401
 import fuzzyrl.agents.multiple_models  # noqa: F401
 from fuzzyrl.agents.contract import UPDATE_SIGNATURES, Learner
-from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.registry import AGENTS, agent_class
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments.runner import state_digest
+from fuzzyrl.training.interaction import CompiledLoopAgent
 
 NAMES = sorted(AGENTS)
 

@@ -23,7 +23,7 @@ from fuzzyrl.agents import (
 from fuzzyrl.envs.grid.changing_maze import BlockingMaze, ShortcutMaze
 from fuzzyrl.envs.grid.maze import MazeWorld
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.experiments.checkpoint import env_state, restore_env_state
+from fuzzyrl.persistence.checkpoint import env_state, restore_env_state
 
 UP, DOWN, RIGHT, LEFT = 0, 1, 2, 3
 
@@ -132,7 +132,7 @@ def test_the_compiled_loop_split_into_small_calls_gives_the_same_numbers(monkeyp
                                                                           expl, alpha) -> None:  # fmt: skip
     """The kernel returns to Python after ``WORK_PER_CALL`` steps and planning updates (a
     step's planning split across calls): the numbers of one long call, bit for bit."""
-    from fuzzyrl.agents import dyna_fast
+    from fuzzyrl.agents.compiled import dyna as dyna_fast
 
     def run(limit: int):
         monkeypatch.setattr(dyna_fast, "WORK_PER_CALL", limit)

@@ -141,7 +141,7 @@ GOLDEN_START_ROW = [-10.336397932428696, -104.87856419496916, -10.36324310302734
     t=st.integers(0, 10**8),
 )
 def test_compiled_schedules_equal_python_bit_for_bit(start, end, rate, duration, t):
-    from fuzzyrl.agents.fast import _schedule
+    from fuzzyrl.agents.compiled.tabular import _schedule
 
     for sched in (Constant(start), Linear(start, end, duration), Exponential(start, end, rate)):
         packed = np.concatenate([[float(sched.code)], sched.params()])
@@ -162,7 +162,7 @@ def _same_state(a, b):
 
 @pytest.mark.parametrize("bitgen", BIT_GENERATORS, ids=lambda b: b.__name__)
 def test_a_block_of_doubles_is_the_stream_of_single_draws(bitgen):
-    from fuzzyrl.agents.streams import UniformBlock
+    from fuzzyrl.training.streams import UniformBlock
 
     single = np.random.Generator(bitgen(7))
     blocked = np.random.Generator(bitgen(7))
@@ -183,7 +183,7 @@ def test_a_block_of_doubles_is_the_stream_of_single_draws(bitgen):
 @pytest.mark.parametrize("expl", [EpsilonGreedy(0.3), "greedy", Boltzmann(1.0)], ids=str)
 def test_fast_equals_generic_across_many_small_blocks(cls, expl, monkeypatch):
     """Blocks of a few uniforms make the compiled loop stop and refill every few steps."""
-    from fuzzyrl.agents import fast as fast_module
+    from fuzzyrl.agents.compiled import tabular as fast_module
 
     monkeypatch.setattr(fast_module, "BLOCK", 9)
     fast, slow = _pair(cls, expl, "1/n", steps=3000, is_slippery=True, max_episode_steps=40)
@@ -212,7 +212,7 @@ def test_fast_equals_generic_with_other_bit_generators(bitgen, slippery):
 
 
 def test_episode_budget_ends_inside_a_block_on_both_paths(monkeypatch):
-    from fuzzyrl.agents import fast as fast_module
+    from fuzzyrl.agents.compiled import tabular as fast_module
 
     monkeypatch.setattr(fast_module, "BLOCK", 64)
     fast = QLearning(gym.make("fuzzyrl/CliffWorld-v0"), alpha=0.5, exploration=0.3, seed=8)

@@ -1,4 +1,4 @@
-"""FQL's compiled loop (agents/fql_compiled.py) gives the per-step path's numbers bit for bit on
+"""FQL's compiled loop (agents/compiled/fql.py) gives the per-step path's numbers bit for bit on
 every robot world: q-values, episode returns and lengths, step counts, both generators' states
 and the env's state afterwards; in pieces and mixing paths; with schedules, ties, Boltzmann, the
 goal-seeking blend and an episode-watching callback; the greedy rollout equals the policy run per
@@ -14,13 +14,13 @@ import pytest
 
 import fuzzyrl  # noqa: F401  (registers the envs)
 from fuzzyrl.agents import Boltzmann, EpsilonGreedy, FuzzyQLearning, Linear
-from fuzzyrl.agents.callbacks import BaseCallback
-from fuzzyrl.agents.fql_compiled import GreedyController, refusal, total, weighted_sum
+from fuzzyrl.agents.compiled.fql import GreedyController, refusal, total, weighted_sum
 from fuzzyrl.envs.robot import RobotGoalSeeking, RobotWallFollowing
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.reproductions import robot_obstacle_avoidance as avoid
 from fuzzyrl.reproductions import robot_wall_following as wall
 from fuzzyrl.reproductions.robot_common import rollout
+from fuzzyrl.training.callbacks import BaseCallback
 
 
 def _goal(seed: int, **kw: object) -> FuzzyQLearning:

@@ -8,7 +8,7 @@ import pytest
 
 import fuzzyrl
 from fuzzyrl.agents import Boltzmann, ExpectedSarsa, QLearning, Sarsa
-from fuzzyrl.agents.fast import compiled_world
+from fuzzyrl.agents.compiled.tabular import compiled_world
 from fuzzyrl.envs.grid.poole import PooleGridWorld
 
 TAXI = "Taxi-v4" if "Taxi-v4" in gym.registry else "Taxi-v3"

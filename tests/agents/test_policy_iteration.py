@@ -6,18 +6,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzyrl.agents.policy_iteration import (
+from fuzzyrl.envs.grid.cliff import CliffWorld
+from fuzzyrl.envs.grid.maze import MazeWorld
+from fuzzyrl.envs.grid.poole import PooleGridWorld
+from fuzzyrl.errors import ConfigError
+from fuzzyrl.planning.policy_iteration import (
     greedy_actions,
     policy_evaluation,
     policy_iteration,
     q_from_values,
     value_loss,
 )
-from fuzzyrl.agents.value_iteration import value_iteration
-from fuzzyrl.envs.grid.cliff import CliffWorld
-from fuzzyrl.envs.grid.maze import MazeWorld
-from fuzzyrl.envs.grid.poole import PooleGridWorld
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.planning.value_iteration import value_iteration
 
 # The tiny MDP of test_value_iteration, gamma = 0.5:
 #   state 0: a0 stays (r 0); a1 goes to state 1 (r 1)

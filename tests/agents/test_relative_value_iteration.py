@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fuzzyrl.agents.policy_iteration import greedy_actions
-from fuzzyrl.agents.relative_value_iteration import policy_gain, relative_value_iteration
-from fuzzyrl.agents.value_iteration import outcome_arrays
 from fuzzyrl.envs.grid.cliff import CliffWorld
 from fuzzyrl.envs.grid.poole import PooleGridWorld
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.planning.policy_iteration import greedy_actions
+from fuzzyrl.planning.relative_value_iteration import policy_gain, relative_value_iteration
+from fuzzyrl.planning.value_iteration import outcome_arrays
 
 # Two states, two actions; every action reaches both states, so every policy is unichain.
 #   state 0: a0 r 1, next 0 or 1 with 1/2 each;   a1 r 0, next 0 w.p. 0.1, 1 w.p. 0.9

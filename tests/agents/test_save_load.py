@@ -36,7 +36,7 @@ def test_round_trip_keeps_everything(tmp_path):
 
 @pytest.mark.parametrize("cls", [QLearning, Sarsa])
 def test_resume_after_load_is_bit_identical(tmp_path, cls):
-    from fuzzyrl.experiments.checkpoint import env_state, restore_env_state
+    from fuzzyrl.persistence.checkpoint import env_state, restore_env_state
 
     straight = _agent(cls).learn(6000)
     first = _agent(cls).learn(2500)

@@ -176,7 +176,7 @@ def test_declared_spaces_are_capped_before_allocating(saves, tmp_path, name, key
 
 
 def test_limits_are_the_callers_to_change(saves, tmp_path) -> None:
-    from fuzzyrl.savefile import LoadLimits
+    from fuzzyrl.persistence.savefile import LoadLimits
 
     cls, good = saves["q_learning"]
     with pytest.raises(SaveFileError, match=r"'q_table.npy'.*over the limit of 1,500 bytes per member"):

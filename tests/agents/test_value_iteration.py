@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 import fuzzyrl  # noqa: F401 - registers the worlds
-from fuzzyrl.agents.value_iteration import greedy_policy, outcome_arrays, value_iteration
 from fuzzyrl.envs.grid.cliff import CliffWorld
 from fuzzyrl.envs.grid.maze import MazeWorld
 from fuzzyrl.envs.grid.poole import PooleGridWorld
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.planning.value_iteration import greedy_policy, outcome_arrays, value_iteration
 
 # Two states, two actions, gamma = 0.5:
 #   state 0: a0 stays (r 0); a1 goes to state 1 (r 1)

@@ -10,7 +10,7 @@ import fuzzyrl  # noqa: F401
 from fuzzyrl.envs.grid.changing_maze import BlockingMaze, ChangingMaze, ShortcutMaze
 from fuzzyrl.envs.grid.maze import DOWN, LEFT, RIGHT, UP, MazeWorld
 from fuzzyrl.errors import ConfigError, SaveFileError
-from fuzzyrl.experiments.checkpoint import env_state, restore_env_state
+from fuzzyrl.persistence.checkpoint import env_state, restore_env_state
 
 
 def _walk(env: ChangingMaze, actions: list[int]) -> list[tuple[int, float, bool, int]]:

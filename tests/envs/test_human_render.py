@@ -174,7 +174,7 @@ def test_missing_pygame_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None
 
 
 def test_soccer_watch_plays_the_match_in_a_window(pygame: Any, monkeypatch: pytest.MonkeyPatch) -> None:
-    from fuzzyrl.envs.soccer.cli import watch
+    from fuzzyrl.cli.soccer import watch
     from fuzzyrl.envs.soccer.recording import record_match
     from fuzzyrl.envs.soccer.render import draw_frame
 

@@ -41,8 +41,8 @@ from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.env import SimpleSoccerEnv, make_handlers
 from fuzzyrl.envs.soccer.game import SoccerGame
 from fuzzyrl.errors import SaveFileError
-from fuzzyrl.experiments import store
-from fuzzyrl.experiments.checkpoint import env_state, restore_env_state
+from fuzzyrl.persistence import store
+from fuzzyrl.persistence.checkpoint import env_state, restore_env_state
 
 #: the worlds with their own set_state (a factory each)
 WORLDS: dict[str, Callable[[], Any]] = {
@@ -343,7 +343,7 @@ def test_a_tampered_soccer_checkpoint_is_one_line_and_exit_2(tmp_path: Path) -> 
         game["controlling"][0] = game["tick_start"]["controlling"][0] = 10**8
         (ck / "state.json").write_text(json.dumps(state))
     env = {**os.environ, "PYTHONPATH": str(Path(fuzzyrl.__file__).resolve().parents[1])}
-    cmd = [sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(path), "--out", str(out), "--resume", "--quiet"]
+    cmd = [sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(path), "--out", str(out), "--resume", "--quiet"]
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
     err = proc.stderr.strip()
     assert proc.returncode == 2, f"exit {proc.returncode}: {err[-800:]}"

@@ -86,7 +86,7 @@ def cli_env() -> dict[str, str]:
 
 
 def run_cli(*args: str, timeout: float = 120, file_size: int | None = None) -> subprocess.CompletedProcess[str]:
-    """``python -m fuzzyrl.experiments.cli ARGS`` in a subprocess; ``file_size`` caps the
+    """``python -m fuzzyrl.cli.experiments ARGS`` in a subprocess; ``file_size`` caps the
     files it may write (``RLIMIT_FSIZE``: writes past it fail as on a full disk)."""
 
     def limit() -> None:
@@ -97,7 +97,7 @@ def run_cli(*args: str, timeout: float = 120, file_size: int | None = None) -> s
         resource.setrlimit(resource.RLIMIT_FSIZE, (file_size, file_size))
 
     return subprocess.run(
-        [sys.executable, "-m", "fuzzyrl.experiments.cli", *args],
+        [sys.executable, "-m", "fuzzyrl.cli.experiments", *args],
         capture_output=True,
         text=True,
         env=cli_env(),

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from fuzzyrl.cli.experiments import main
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.experiments.cli import main
 from fuzzyrl.experiments.config import expand_sweep, load_config, parse_config
 
 from .conftest import config_text, files_under, run_cli

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyrl.experiments.cli import main
+from fuzzyrl.cli.experiments import main
 from fuzzyrl.experiments.plots import episode_curves, moving_average, return_label
 from fuzzyrl.experiments.results import get_runs
 

@@ -14,8 +14,8 @@ import pytest
 from fuzzyrl.errors import ConfigError, SaveFileError
 from fuzzyrl.experiments.build import check_table_size
 from fuzzyrl.experiments.config import load_config
-from fuzzyrl.loadcheck import Loaded
-from fuzzyrl.savefile import DEFAULT_LIMITS
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.persistence.savefile import DEFAULT_LIMITS
 
 from .conftest import cli_env, config_text
 
@@ -90,7 +90,7 @@ def test_a_huge_table_is_refused_before_it_is_allocated(write_config, tmp_path):
     def cap() -> None:
         resource.setrlimit(resource.RLIMIT_AS, (3 * 2**30, 3 * 2**30))
 
-    proc = subprocess.run([sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(path), "--out",
+    proc = subprocess.run([sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(path), "--out",
                            str(tmp_path / "r")], capture_output=True, text=True, env={**cli_env(),
                            "OPENBLAS_NUM_THREADS": "1"}, timeout=300, preexec_fn=cap)  # fmt: skip
     assert proc.returncode == 2, proc.stderr[-2000:]
@@ -133,7 +133,7 @@ def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_c
 
     text = DYNA.format(n=2 * 10**7, budget="steps = 2\ncheckpoint_every = 1")
     path, out = write_config(text), tmp_path / "runs"
-    args = [sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(path), "--out", str(out), "--workers", "1"]
+    args = [sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(path), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen([*args, "--quiet"], stderr=subprocess.PIPE, text=True, env=cli_env())
     ckpts = out / "dyna" / "seed-0" / "checkpoints"
     deadline = time.monotonic() + 240
@@ -180,7 +180,7 @@ def test_pool_workers_stop_soon_after_their_driver_dies(write_config, tmp_path):
 
     text = DYNA.format(n=2 * 10**8, budget="steps = 2\ncheckpoint_every = 1")
     text += '[sweep]\n"agent.kappa" = [0.0, 0.001]\n'
-    args = [sys.executable, "-m", "fuzzyrl.experiments.cli", "sweep", str(write_config(text)), "--out",
+    args = [sys.executable, "-m", "fuzzyrl.cli.experiments", "sweep", str(write_config(text)), "--out",
             str(tmp_path / "runs"), "--workers", "2"]  # fmt: skip
     proc = subprocess.Popen(args, stderr=subprocess.PIPE, text=True, env=cli_env())
     children = f"/proc/{proc.pid}/task/{proc.pid}/children"

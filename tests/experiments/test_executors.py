@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from fuzzyrl.experiments.cli import main
+from fuzzyrl.cli.experiments import main
 
 from .conftest import config_text
 from .test_runner import run_outputs

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from fuzzyrl.experiments.cli import main
+from fuzzyrl.cli.experiments import main
 from fuzzyrl.experiments.config import load_config
 from fuzzyrl.experiments.expressions import compile_expression
 

@@ -393,9 +393,9 @@ def test_a_tampered_episode_start_is_refused_and_the_previous_checkpoint_used(tm
         node["episode_start"] = value
     newest.write_text(json.dumps(doc))
     said: list[str] = []
-    from fuzzyrl.experiments import checkpoint
     from fuzzyrl.experiments.build import build_env
     from fuzzyrl.experiments.runner import _checkpoint_loader
+    from fuzzyrl.persistence import checkpoint
 
     env = build_env(cfg)
     env.reset(seed=0)

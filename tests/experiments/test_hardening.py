@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fuzzyrl.cli.experiments import main
 from fuzzyrl.errors import ConfigError, SaveFileError
-from fuzzyrl.experiments import checkpoint
-from fuzzyrl.experiments.cli import main
 from fuzzyrl.experiments.config import expand_sweep, load_config
 from fuzzyrl.experiments.runner import RunTask, run_task
+from fuzzyrl.persistence import checkpoint
 
 from .conftest import cli_env, config_text, files_under, run_cli
 from .test_runner import crash_after, run_outputs
@@ -34,7 +34,7 @@ def _cli_capped(*args: str, address_space: int) -> subprocess.CompletedProcess[s
         resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
 
     env = {**cli_env(), "OPENBLAS_NUM_THREADS": "1"}
-    return subprocess.run([sys.executable, "-m", "fuzzyrl.experiments.cli", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "fuzzyrl.cli.experiments", *args], capture_output=True,
                           text=True, env=env, timeout=120, preexec_fn=cap)  # fmt: skip
 
 
@@ -207,7 +207,7 @@ def test_second_process_on_a_live_run_gets_one_line_and_exit_2(write_config, tmp
     the other process's temporary folders and even experiment.json."""
     path = write_config(config_text(seeds="[0]", steps=10**8, every=10**6, eval_every=0))
     out = tmp_path / "o"
-    first = subprocess.Popen([sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(path), "--out", str(out),
+    first = subprocess.Popen([sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(path), "--out", str(out),
                               "--quiet", "--yes"], env=cli_env(), stdout=subprocess.DEVNULL,
                              stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
     try:
@@ -299,7 +299,7 @@ def test_output_files_get_the_users_umask(write_config, tmp_path, umask, mode):
     cfg = write_config(config_text(seeds="[0]", steps=500, every=500))
     out = tmp_path / "o"
     proc = subprocess.run(
-        [sys.executable, "-m", "fuzzyrl.experiments.cli", "run", str(cfg), "--out", str(out), "--quiet"],
+        [sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(cfg), "--out", str(out), "--quiet"],
         env=cli_env(), capture_output=True, text=True, timeout=120, preexec_fn=lambda: os.umask(umask),
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr

@@ -22,7 +22,7 @@ def _start(cfg: Path, out: Path, *extra: str) -> subprocess.Popen[bytes]:
         [
             sys.executable,
             "-m",
-            "fuzzyrl.experiments.cli",
+            "fuzzyrl.cli.experiments",
             "run",
             str(cfg),
             "--out",

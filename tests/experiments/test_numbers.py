@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 from fuzzyrl.errors import NonFiniteError
-from fuzzyrl.experiments import store
 from fuzzyrl.experiments.runner import RunTask, check_finite, run_task
 from fuzzyrl.fuzzy.fcl import FCLSyntaxError, parse_fcl
+from fuzzyrl.persistence import store
 
 from .conftest import config_text, files_under
 from .test_hardening import _FCL, _REWARD, _fcl, _inproc, _one_line

@@ -115,7 +115,7 @@ def test_sweep_on_a_two_node_cluster_equals_local(cluster: str, write_config, tm
     assert local.returncode == 0, local.stderr
     env = cli_env()
     proc = subprocess.run(
-        [sys.executable, "-m", "fuzzyrl.experiments.cli", "sweep", str(cfg), "--out",
+        [sys.executable, "-m", "fuzzyrl.cli.experiments", "sweep", str(cfg), "--out",
          str(tmp_path / "ray"), "--executor", "ray", "--address", cluster, "--quiet"],
         capture_output=True, text=True, env=env, timeout=600,
     )  # fmt: skip

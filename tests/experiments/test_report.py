@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from fuzzyrl.experiments.plots import plot_curves
-from fuzzyrl.experiments.report import write_report, write_results_md
+from fuzzyrl.reproductions.report import write_report, write_results_md
 
 
 def _result(name: str, study: str, agrees: bool | None, figures: list[str]) -> dict:
@@ -79,7 +79,7 @@ def test_report_groups_by_source_and_links_figures(tmp_path: Path):
 
 
 def test_tally_counts_claims_only_and_kinds_apart():
-    from fuzzyrl.experiments.report import tally
+    from fuzzyrl.reproductions.report import tally
 
     r = _result("a", "s", True, [])
     r["paper_vs_fuzzyrl"] += [
@@ -91,9 +91,9 @@ def test_tally_counts_claims_only_and_kinds_apart():
 
 
 def test_rows_with_verdicts_show_their_test_and_count_three_outcomes(tmp_path: Path):
-    from fuzzyrl.experiments.report import tally
     from fuzzyrl.reproductions import verdicts
     from fuzzyrl.reproductions.base import Comparison
+    from fuzzyrl.reproductions.report import tally
 
     r = _result("a", "s", None, [])
     r["reproduction"]["budget"] = "full"

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
+from fuzzyrl.cli.experiments import main
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.experiments.cli import main
 from fuzzyrl.experiments.reproduced import find_reproductions
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import REPRODUCTIONS, Comparison, Findings, reproduction, run_registered

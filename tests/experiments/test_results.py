@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from fuzzyrl.experiments.cli import main
+from fuzzyrl.cli.experiments import main
 from fuzzyrl.experiments.experiment import read_metrics
 from fuzzyrl.experiments.results import compare_rows, find_runs
 

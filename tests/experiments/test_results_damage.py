@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fuzzyrl.experiments.cli import main
+from fuzzyrl.cli.experiments import main
 from fuzzyrl.experiments.results import MAX_DOC_BYTES, find_runs
 
 from .conftest import config_text

@@ -20,10 +20,10 @@ from fuzzyrl.agents import (
     Sarsa,
     TabularAgent,
 )
-from fuzzyrl.experiments import checkpoint
 from fuzzyrl.experiments.config import load_config
 from fuzzyrl.experiments.experiment import read_metrics
 from fuzzyrl.experiments.runner import RunTask, run_task
+from fuzzyrl.persistence import checkpoint
 
 from .conftest import config_text
 

@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.experiments import checkpoint
 from fuzzyrl.experiments.config import load_config
 from fuzzyrl.experiments.runner import RunTask, run_task
-from fuzzyrl.safefs import UnsafeOutput, open_nofollow, temporary_beside
+from fuzzyrl.persistence import checkpoint
+from fuzzyrl.persistence.safefs import UnsafeOutput, open_nofollow, temporary_beside
 
 from .conftest import config_text, run_cli
 from .test_runner import Crash, crash_after

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from fuzzyrl.experiments.tensorboard import FLOAT32_MAX, EventWriter
+from fuzzyrl.training.tensorboard import FLOAT32_MAX, EventWriter
 
 from .conftest import config_text, run_cli
 from .test_kill import _kill_when, _start

@@ -11,9 +11,9 @@ matplotlib.use("Agg")
 
 import pytest  # noqa: E402
 
+from fuzzyrl.cli.fuzzy import add_parser, run  # noqa: E402
 from fuzzyrl.errors import ConfigError  # noqa: E402
 from fuzzyrl.fuzzy import load_builtin, write_fcl  # noqa: E402
-from fuzzyrl.fuzzy.cli import add_parser, run  # noqa: E402
 from fuzzyrl.fuzzy.plots import plot_surface, plot_variable  # noqa: E402
 
 

@@ -51,8 +51,8 @@ def test_reference_world_follows_the_thesis() -> None:
 
 # ---------------------------------------------------------------- Poole's GridWorld, graded
 def test_grade_of_the_optimum_and_of_a_spoilt_table() -> None:
-    from fuzzyrl.agents.value_iteration import greedy_policy, value_iteration
     from fuzzyrl.envs.grid.poole import PooleGridWorld
+    from fuzzyrl.planning.value_iteration import greedy_policy, value_iteration
     from fuzzyrl.reproductions.gridworld import grade
 
     for kwargs in ({}, {"noise": 0.0, "random_restarts": False}):
@@ -70,8 +70,8 @@ def test_grade_of_the_optimum_and_of_a_spoilt_table() -> None:
 
 def test_a_short_q_learning_run_is_graded_worse_than_a_long_one() -> None:
     from fuzzyrl.agents import EpsilonGreedy, QLearning
-    from fuzzyrl.agents.value_iteration import greedy_policy, value_iteration
     from fuzzyrl.envs.grid.poole import PooleGridWorld
+    from fuzzyrl.planning.value_iteration import greedy_policy, value_iteration
     from fuzzyrl.reproductions.gridworld import grade
 
     model = PooleGridWorld()
@@ -86,8 +86,8 @@ def test_a_short_q_learning_run_is_graded_worse_than_a_long_one() -> None:
 
 # ---------------------------------------------------------------- CliffWorld, the thesis's learner
 def test_optimal_path_check_and_a_short_thesis_learner_run() -> None:
-    from fuzzyrl.agents.value_iteration import value_iteration
     from fuzzyrl.envs.grid.cliff import CliffWorld
+    from fuzzyrl.planning.value_iteration import value_iteration
     from fuzzyrl.reproductions.cliff import is_optimal_path, thesis_learner_run
 
     world = CliffWorld()

@@ -13,25 +13,25 @@ from __future__ import annotations
 
 from fuzzyrl.agents.active_perception import ActivePerception
 from fuzzyrl.agents.automata import IntervalEstimation, LinearRewardInaction, LinearRewardPenalty
-from fuzzyrl.agents.batch import train_batch
-from fuzzyrl.agents.callbacks import BaseCallback, CallbackList
 from fuzzyrl.agents.dyna import DynaQ, DynaQPlus
 from fuzzyrl.agents.expected_sarsa import ExpectedSarsa
 from fuzzyrl.agents.exploration import Boltzmann, EpsilonGreedy, Greedy
 from fuzzyrl.agents.fuzzy_q_learning import FuzzyQLearning
 from fuzzyrl.agents.larc import LARC
 from fuzzyrl.agents.multiple_models import MultipleModels
-from fuzzyrl.agents.policy_iteration import policy_iteration, value_loss
 from fuzzyrl.agents.q_learning import QLearning
 from fuzzyrl.agents.r_learning import RLearning
 from fuzzyrl.agents.registry import AGENTS, agent_class, describe_agents, make_agent
-from fuzzyrl.agents.relative_value_iteration import relative_value_iteration
 from fuzzyrl.agents.sarsa import Sarsa
 from fuzzyrl.agents.schedules import Constant, Exponential, Linear
 from fuzzyrl.agents.step_size import ConstantStepSize, VisitCountStepSize
-from fuzzyrl.agents.streams import ScriptedStream
 from fuzzyrl.agents.tabular import TabularAgent
-from fuzzyrl.agents.value_iteration import value_iteration
+from fuzzyrl.planning.policy_iteration import policy_iteration, value_loss
+from fuzzyrl.planning.relative_value_iteration import relative_value_iteration
+from fuzzyrl.planning.value_iteration import value_iteration
+from fuzzyrl.training.batch import train_batch
+from fuzzyrl.training.callbacks import BaseCallback, CallbackList
+from fuzzyrl.training.streams import ScriptedStream
 
 __all__ = [
     "AGENTS",

@@ -37,12 +37,12 @@ import numpy as np
 
 from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import Exploration, RandomStream, greedy_action, make_exploration
-from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.save import Persistent, restored_observation
 from fuzzyrl.agents.step_size import StepSize, make_step_size
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.learners import Persistent, restored_observation
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.training.interaction import InteractiveAgent
 
 
 @register_agent

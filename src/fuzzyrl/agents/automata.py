@@ -31,8 +31,8 @@ evaluation function ``e`` samples an action from ``p`` and the update function `
 "Positive reinforcement" (success) is a reward ``r > 0``; anything else is a failure.
 Interval Estimation needs rewards in [0, 1] (a success counts 1, a failure 0, fractions add).
 
-Random draws (one generator per agent, :mod:`fuzzyrl.agents.seeding`; a
-:class:`~fuzzyrl.agents.streams.ScriptedStream` works too): L_RP and L_RI draw one
+Random draws (one generator per agent, :mod:`fuzzyrl.training.seeding`; a
+:class:`~fuzzyrl.training.streams.ScriptedStream` works too): L_RP and L_RI draw one
 ``u = rng.random()`` per action and take the first action whose cumulative probability
 exceeds ``u`` (the rule of :class:`~fuzzyrl.agents.exploration.Boltzmann`); Interval
 Estimation draws only to break ties (:func:`~fuzzyrl.agents.exploration.greedy_action`).
@@ -54,11 +54,11 @@ from gymnasium import spaces
 
 from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import RandomStream, greedy_action
-from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.save import Persistent, restored_observation
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.learners import Persistent, restored_observation
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.training.interaction import InteractiveAgent
 
 SUCCESS_THRESHOLD = 0.0  # a reward above this is "positive reinforcement"
 

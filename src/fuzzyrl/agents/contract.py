@@ -9,14 +9,14 @@ users):
 * ``learn(total_timesteps=None, callback=None, progress_bar=False, *, total_episodes=None)``
   — act in ``env`` and learn, until either budget ends; a later call continues where this
   one stopped (the episode in progress included).  The loop is
-  :class:`fuzzyrl.agents.interaction.InteractiveAgent`'s, the same for every learner.
+  :class:`fuzzyrl.training.interaction.InteractiveAgent`'s, the same for every learner.
 * ``predict(observation, state=None, episode_start=None, deterministic=True)`` —
   ``(action, None)``; deterministic draws nothing.
 * ``update(...)`` — the learner's update function on one transition the caller produced; the
   signature is one per family (:data:`UPDATE_SIGNATURES`).  Like one step of ``learn()`` it
   advances ``num_timesteps`` by one, so a hand-written loop sees the same schedules.
 * ``save(path)`` / ``Agent.load(path, env=None, limits=None)`` — one save template for every
-  learner (:mod:`fuzzyrl.agents.save`); a loaded learner given the env in its saved state
+  learner (:mod:`fuzzyrl.persistence.learners`); a loaded learner given the env in its saved state
   continues exactly as the saved one would have.
 * ``set_env(env)`` / ``get_env()`` — attach another env with the same spaces (the episode in
   progress is dropped; the new env's first reset is seeded from the learner's seed).

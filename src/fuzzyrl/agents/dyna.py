@@ -37,7 +37,7 @@ generator.  Planning updates count in ``visits`` (``n(s, a)`` of a ``"1/n"`` ste
 every update of the pair, real or planned) and use the step counter of the real step they
 follow for scheduled step sizes.
 
-``learn()`` takes the compiled loop of :mod:`fuzzyrl.agents.dyna_fast` on the built-in
+``learn()`` takes the compiled loop of :mod:`fuzzyrl.agents.compiled.dyna` on the built-in
 tabular worlds, and on worlds whose tables change with their step clock (the changing mazes:
 any world with the :class:`~fuzzyrl.envs.tabular.ChangingLayouts` attributes), with the
 same numbers as the per-step path.
@@ -52,13 +52,14 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl import validation as v
-from fuzzyrl.agents import dyna_fast, fast
+from fuzzyrl.agents.compiled import dyna as dyna_fast
+from fuzzyrl.agents.compiled import tabular as fast
 from fuzzyrl.agents.q_learning import QLearning
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.step_size import VisitCountStepSize
 from fuzzyrl.envs.tabular import ChangingLayouts
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.loadcheck import Loaded
 
 _MODEL_ARRAYS = {
     "model_next": np.int64, "model_reward": np.float64, "model_terminal": np.bool_,

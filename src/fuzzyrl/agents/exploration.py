@@ -1,7 +1,7 @@
 """Exploration strategies: how a behaviour's evaluation function picks an action from Q.
 
 Every random draw goes through ``rng.random()`` (a :class:`numpy.random.Generator` or any
-object with that method, such as :class:`~fuzzyrl.agents.streams.ScriptedStream`), in this
+object with that method, such as :class:`~fuzzyrl.training.streams.ScriptedStream`), in this
 fixed order, on every path (per-step Python, compiled, batched):
 
 * **greedy** with ties: the tied maxima are counted; only when there are two or more is one

@@ -44,7 +44,7 @@ A rule base conclusion that is not a singleton is reduced to where its set peaks
 
 Observations map to the system's inputs in order, or through ``inputs`` (observation index
 per input).  The learner contract (:mod:`fuzzyrl.agents.contract`) is the other learners':
-``learn`` (the shared loop of :class:`~fuzzyrl.agents.interaction.InteractiveAgent`),
+``learn`` (the shared loop of :class:`~fuzzyrl.training.interaction.InteractiveAgent`),
 ``predict``, ``update`` (the "fuzzy" family: the choices and weights :meth:`act` returned),
 ``save``/``load`` (the one template, the system saved as FCL text); one seeded generator per
 agent.
@@ -61,20 +61,20 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl import validation as v
-from fuzzyrl.agents import fql_compiled
-from fuzzyrl.agents.callbacks import BaseCallback
+from fuzzyrl.agents.compiled import fql as fql_compiled
+from fuzzyrl.agents.compiled.fql import total, weighted_sum
 from fuzzyrl.agents.exploration import Exploration, make_exploration
-from fuzzyrl.agents.fql_compiled import total, weighted_sum
-from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
 from fuzzyrl.errors import ConfigError, FuzzyRLError, NonFiniteError
 from fuzzyrl.fuzzy import FuzzySystem, LinguisticVariable, SugenoSystem, Term, compile_system, load_builtin
 from fuzzyrl.fuzzy import membership as _mf
 from fuzzyrl.fuzzy.kernels import fire_strengths
 from fuzzyrl.fuzzy.rules import Rule
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.learners import Persistent
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.training.callbacks import BaseCallback
+from fuzzyrl.training.interaction import CompiledLoopAgent
 
 __all__ = ["FuzzyQLearning"]
 
@@ -382,7 +382,7 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
 
     # ------------------------------------------------------------------ learning
     def _pick_path(self, cb: BaseCallback | None, fast_path: bool | None) -> None:
-        """The compiled loop of :mod:`fuzzyrl.agents.fql_compiled` applies on a robot world,
+        """The compiled loop of :mod:`fuzzyrl.agents.compiled.fql` applies on a robot world,
         without a callback or with one that only watches episodes."""
         self._fast = fql_compiled.fast_chunk(self, cb, fast_path, FuzzyQLearning)
 

@@ -19,7 +19,7 @@ Where the survey is silent (our choices, configurable):
 * the noise ``n`` is ``noise_scale · Φ⁻¹(u)`` (Gaussian, the default) or
   ``noise_scale · ln(u / (1 − u))`` (logistic, so that ``P(y=1) = σ((w·i − θ)/noise_scale)``)
   from **one** ``u = rng.random()`` per action (clipped into (0, 1)), so a
-  :class:`~fuzzyrl.agents.streams.ScriptedStream` drives it in verification mode;
+  :class:`~fuzzyrl.training.streams.ScriptedStream` drives it in verification mode;
 * ``w`` and ``v`` start at 0; the threshold ``θ`` defaults to 0 with the bias input on;
 * ``predict(deterministic=True)`` drops the noise: ``y = 1`` iff ``w · i > θ``.
 """

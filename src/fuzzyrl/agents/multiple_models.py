@@ -58,12 +58,12 @@ import numpy as np
 
 from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import Exploration, make_exploration
-from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.tabular import FiniteSpaces, TabularAgent
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.learners import Persistent
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.training.interaction import InteractiveAgent
 
 MAX_EVENTS = 10_000_000  # the longest event list a save file may hold
 Transition = tuple[int, int, float, int]  # (s0, a, r, sτ)

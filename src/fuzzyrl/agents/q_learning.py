@@ -5,7 +5,7 @@ Q(s,a) ← Q(s,a) + α [r + γ max_a' Q(s',a') − Q(s,a)]
 
 from __future__ import annotations
 
-from fuzzyrl.agents import fast
+from fuzzyrl.agents.compiled import tabular as fast
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.tabular import TabularAgent
 

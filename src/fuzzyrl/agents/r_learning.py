@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.agents import fast
+from fuzzyrl.agents.compiled import tabular as fast
 from fuzzyrl.agents.exploration import Boltzmann
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.schedules import Schedule, as_schedule

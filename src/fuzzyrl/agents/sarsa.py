@@ -8,7 +8,7 @@
 
 from __future__ import annotations
 
-from fuzzyrl.agents import fast
+from fuzzyrl.agents.compiled import tabular as fast
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.tabular import TabularAgent
 from fuzzyrl.errors import ConfigError

@@ -1,7 +1,7 @@
 """Schedules: a parameter (ε, temperature, step size) as a function of the time step ``t``.
 
 A schedule is a small immutable object with ``value(t)``.  Each kind also has a numeric
-code and four parameters so the compiled trainer (:mod:`fuzzyrl.agents.fast`) evaluates it
+code and four parameters so the compiled trainer (:mod:`fuzzyrl.agents.compiled.tabular`) evaluates it
 exactly as Python does.  ``t`` counts the environment steps the agent has taken, so a
 schedule's state is the agent's step counter: it survives save and load with it.
 

@@ -13,8 +13,8 @@ for Expected Sarsa; terminal transitions bootstrap from nothing; truncated ones 
 The user's shape is the learner contract (:mod:`fuzzyrl.agents.contract`, Stable-Baselines3's
 shape): ``Agent(env, ...)``, ``learn(total_timesteps, callback, progress_bar)``,
 ``predict(obs, deterministic)``, ``update`` (the "td" family), ``save``/``load`` (the one
-template of :mod:`fuzzyrl.agents.save`), ``set_env``/``get_env``.  ``learn`` takes the
-compiled path of :mod:`fuzzyrl.agents.fast` when the env is a built-in tabular world and no
+template of :mod:`fuzzyrl.persistence.learners`), ``set_env``/``get_env``.  ``learn`` takes the
+compiled path of :mod:`fuzzyrl.agents.compiled.tabular` when the env is a built-in tabular world and no
 callback is given; both paths give the same numbers for the same seed.
 """
 
@@ -25,16 +25,16 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl import validation as v
-from fuzzyrl.agents import fast
-from fuzzyrl.agents.callbacks import BaseCallback
+from fuzzyrl.agents.compiled import tabular as fast
 from fuzzyrl.agents.exploration import Exploration, make_exploration
 from fuzzyrl.agents.inputs import DiscreteIndexer, discrete_indexer
-from fuzzyrl.agents.interaction import CompiledLoopAgent
-from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.step_size import StepSize, VisitCountStepSize, make_step_size
-from fuzzyrl.agents.streams import UniformBlock
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.learners import Persistent
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.training.callbacks import BaseCallback
+from fuzzyrl.training.interaction import CompiledLoopAgent
+from fuzzyrl.training.streams import UniformBlock
 
 
 def _defined_in(cls: type, name: str) -> type:

@@ -26,7 +26,7 @@ from fuzzyrl import validation as v
 from fuzzyrl.envs.state_checks import COUNT, Int, Maybe, Real, Record, Seq, checked
 from fuzzyrl.envs.tabular import Outcome, TabularEnv, TransitionTables
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.loadcheck import Loaded
 
 BAR_W, BAR_H = 24, 96  # pixels of one arm's bar in rgb_array pictures
 CELL = 24  # pixels of one input component in the associative task's pictures
@@ -179,7 +179,7 @@ class BernoulliBandit(TabularEnv):
 
     # ------------------------------------------------------------------ checkpoints
     def get_state(self) -> dict[str, Any]:
-        """Everything but the generator, JSON-ready (see :mod:`fuzzyrl.experiments.checkpoint`)."""
+        """Everything but the generator, JSON-ready (see :mod:`fuzzyrl.persistence.checkpoint`)."""
         return {
             "pulls": self.pulls,
             "lastaction": self.lastaction,

@@ -21,7 +21,7 @@ from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.state_checks import Int, Items, Record, Seq, checked
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.loadcheck import Loaded
 
 NORTH, EAST, SOUTH, WEST, GRAB = 0, 1, 2, 3, 4
 MOVES = ((-1, 0), (0, 1), (1, 0), (0, -1), (0, 0))

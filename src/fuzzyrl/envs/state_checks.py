@@ -6,7 +6,7 @@ and wrote outside the arrays: a segmentation fault), the tabular worlds index th
 by the saved cell, the robot kernels integrate the saved pose.  Every env's ``set_state``
 therefore checks the whole state against a declared schema *before anything is written*
 (:func:`checked`), and only then restores it.  The schema is made of a few specs, each with
-``check(chk, name, value) -> value`` built on :class:`~fuzzyrl.loadcheck.Loaded`:
+``check(chk, name, value) -> value`` built on :class:`~fuzzyrl.persistence.loadcheck.Loaded`:
 
 * :class:`Int`, :class:`Real`, :class:`Flag`, :class:`Text`: one integer in a range (never a
   bool or a float), one finite number in a range, one ``true``/``false``, one string;
@@ -22,7 +22,7 @@ therefore checks the whole state against a declared schema *before anything is w
 A failure is a :class:`~fuzzyrl.errors.SaveFileError` naming the env, the entry (its path,
 ``game.tick_start.controlling[0]``), the value and what is allowed.  Checks that relate two
 entries (``successes ≤ counts``) are done by the env after :func:`checked`, with
-:meth:`~fuzzyrl.loadcheck.Loaded.fail`.  This module also holds the schemas of the worlds
+:meth:`~fuzzyrl.persistence.loadcheck.Loaded.fail`.  This module also holds the schemas of the worlds
 whose state is larger than a few numbers (Simple Soccer, the kick, the robot).
 """
 
@@ -36,7 +36,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from fuzzyrl.loadcheck import MAX_COUNT, Loaded, brief
+from fuzzyrl.persistence.loadcheck import MAX_COUNT, Loaded, brief
 
 
 class Spec(Protocol):

@@ -4,7 +4,7 @@ A built-in discrete world is described once, as arrays (:class:`TransitionTables
 state ``s`` and action ``a`` a short list of outcomes ``(probability, next state, reward,
 terminated)``.  The same arrays drive the single Gymnasium env (:class:`TabularEnv`), the
 model ``P[s][a]`` that planners read, and the compiled learner-in-the-loop trainer in
-:mod:`fuzzyrl.agents.fast`.
+:mod:`fuzzyrl.agents.compiled.tabular`.
 
 Random draws follow one rule on every path, so that a compiled run and a per-step run with
 the same seed give the same numbers:
@@ -167,7 +167,7 @@ class ChangingLayouts(Protocol):
     (``walled[k + 1, s]``: the change waits).  ``layout`` is the one in force;
     ``set_layout(k)`` puts ``k`` in force without touching the clock.  A learner's compiled
     loop that emulates such a world reads these and hands back ``layout`` and ``total_steps``
-    (:mod:`fuzzyrl.agents.dyna_fast`); nothing else about the world is assumed.
+    (:mod:`fuzzyrl.agents.compiled.dyna`); nothing else about the world is assumed.
     """
 
     layout_tables: tuple[TransitionTables, ...]

@@ -19,7 +19,7 @@ import numpy as np
 
 from fuzzyrl.errors import ConfigError, FuzzyRLError
 from fuzzyrl.experiments.estimate import agent_bytes
-from fuzzyrl.savefile import DEFAULT_LIMITS
+from fuzzyrl.persistence.savefile import DEFAULT_LIMITS
 
 if TYPE_CHECKING:
     from fuzzyrl.experiments.config import ExperimentConfig
@@ -27,11 +27,11 @@ if TYPE_CHECKING:
 
 def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
     """The training env of ``cfg``: the fuzzy reward wrapper when configured, then the
-    ``env.wrappers``, and :class:`~fuzzyrl.experiments.gym_checkpoint.EpisodeStart` around an
+    ``env.wrappers``, and :class:`~fuzzyrl.persistence.gym_checkpoint.EpisodeStart` around an
     env that can only be checkpointed between episodes."""
     import fuzzyrl
     from fuzzyrl.experiments.env_wrappers import apply_wrappers
-    from fuzzyrl.experiments.gym_checkpoint import EpisodeStart, needs_episode_start
+    from fuzzyrl.persistence.gym_checkpoint import EpisodeStart, needs_episode_start
 
     env = fuzzyrl.make(cfg.env["id"], **cfg.env["kwargs"])
     if with_reward and cfg.reward.get("kind") == "fuzzy":

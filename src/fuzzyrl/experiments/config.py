@@ -88,7 +88,7 @@ from fuzzyrl.experiments.estimate import (
     check_runs,
     estimate,
 )
-from fuzzyrl.savefile import nesting_depth
+from fuzzyrl.persistence.savefile import nesting_depth
 
 TOP_KEYS = (
     "name",

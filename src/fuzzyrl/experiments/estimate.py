@@ -9,7 +9,7 @@ points × seeds) is checked before the sweep or the seed list is expanded, so
 ``seeds.count = 10**8`` is refused at once instead of filling the memory.
 
 The disk figure is an upper bound: per run the final agent file, the :data:`KEEP
-<fuzzyrl.experiments.checkpoint.KEEP>` checkpoints (plus one being written), and for every
+<fuzzyrl.persistence.checkpoint.KEEP>` checkpoints (plus one being written), and for every
 episode (at most one per step) and metric row the bytes of the logs, ``episodes.json``,
 ``metrics.csv`` and ``metrics.parquet``.
 """

@@ -35,9 +35,9 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.experiments import store
 from fuzzyrl.experiments.config import ExperimentConfig
 from fuzzyrl.experiments.runner import METRICS_CSV, RunTask, deliver, log_line
+from fuzzyrl.persistence import store
 
 EXPERIMENT = "experiment.json"
 
@@ -351,7 +351,7 @@ class _Bar:
 
 def _already_done(tasks: Sequence[RunTask]) -> int:
     """Steps already done by resumed tasks (finished ones and their latest checkpoints)."""
-    from fuzzyrl.experiments import checkpoint
+    from fuzzyrl.persistence import checkpoint
 
     done = 0
     for t in tasks:

@@ -46,7 +46,7 @@ class RunLock:
         self.took_over: int | None = None
 
     def acquire(self) -> RunLock:
-        from fuzzyrl.safefs import open_nofollow, refuse_links
+        from fuzzyrl.persistence.safefs import open_nofollow, refuse_links
 
         if self.folder.is_symlink():  # a run folder that is a link: refused, not followed
             refuse_links(self.folder)

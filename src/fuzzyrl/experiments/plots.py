@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.experiments.store import save_figure
+from fuzzyrl.persistence.store import save_figure
 
 
 def moving_average(y: np.ndarray, window: int) -> np.ndarray:
@@ -271,7 +271,7 @@ def episode_series(
     to ``warn(folder, reason)`` when it is not a bounded regular file of two equal-length
     numeric lists (the reader of the results store's documents)."""
     from fuzzyrl.errors import SaveFileError
-    from fuzzyrl.savefile import parse_json, read_regular_file
+    from fuzzyrl.persistence.savefile import parse_json, read_regular_file
 
     path = Path(seed_folder) / "episodes.json"
     if not path.exists():

@@ -5,7 +5,7 @@ its id is its path relative to the root (``cliff-sarsa`` or ``grid/alpha=0.1``).
 
 The store's files are read as untrusted input: each ``experiment.json`` and ``summary.json``
 must be a regular file of at most :data:`MAX_DOC_BYTES` bytes holding strict JSON (no
-``NaN``/``Infinity``, nesting at most 32 levels: :func:`fuzzyrl.savefile.parse_json`) whose
+``NaN``/``Infinity``, nesting at most 32 levels: :func:`fuzzyrl.persistence.savefile.parse_json`) whose
 entries have the types the tables use.  A folder whose files fail this is skipped with one
 warning line on stderr naming it and the reason (``fuzzyrl results: skipping RUN: ...``);
 the other runs are listed and the command exits 0.
@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from fuzzyrl.errors import ConfigError, SaveFileError
-from fuzzyrl.savefile import parse_json, read_regular_file
+from fuzzyrl.persistence.savefile import parse_json, read_regular_file
 
 EXPERIMENT = "experiment.json"
 SUMMARY = "summary.json"

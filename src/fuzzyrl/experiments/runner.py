@@ -10,7 +10,7 @@ chunk it appends a metric row
 (``eval_return``: the greedy policy's mean return over ``eval.episodes`` episodes on a
 separate env, reseeded from the run seed and the step count, so evaluation never touches
 the learner's or the training env's generators; empty where no evaluation was due), and at
-checkpoint boundaries writes a checkpoint (:mod:`fuzzyrl.experiments.checkpoint`).
+checkpoint boundaries writes a checkpoint (:mod:`fuzzyrl.persistence.checkpoint`).
 
 A resumed run loads the newest complete checkpoint and continues; its final Q-table and
 ``metrics.csv`` are byte-identical to an uninterrupted run's.  ``summary.json`` is written
@@ -42,10 +42,10 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.errors import NonFiniteError, SaveFileError
-from fuzzyrl.experiments import checkpoint, store
 from fuzzyrl.experiments.build import build_agent, build_env, learn_options
 from fuzzyrl.experiments.config import ExperimentConfig
-from fuzzyrl.experiments.gym_checkpoint import at_episode_start
+from fuzzyrl.persistence import checkpoint, store
+from fuzzyrl.persistence.gym_checkpoint import at_episode_start
 
 Progress = Callable[[str, int], None]
 SUMMARY = "summary.json"
@@ -195,7 +195,7 @@ def _event_writer(cfg: ExperimentConfig, folder: Path, resumed_at: int | None) -
     a resumed one drops what the killed session wrote past the checkpoint."""
     if not cfg.metrics.get("tensorboard"):
         return None
-    from fuzzyrl.experiments.tensorboard import FOLDER, EventWriter
+    from fuzzyrl.training.tensorboard import FOLDER, EventWriter
 
     return EventWriter(folder / FOLDER, None if resumed_at is None else resumed_at + 1)
 
@@ -206,7 +206,7 @@ def _learn_loop(
 ) -> None:  # fmt: skip
     """Learn chunk by chunk to the budget: a metric row after each chunk (evaluated when
     due), a checkpoint every ``checkpoint_every`` steps (none when 0) and at the end.  An env
-    that can only be saved between episodes (:mod:`fuzzyrl.experiments.gym_checkpoint`) has
+    that can only be saved between episodes (:mod:`fuzzyrl.persistence.gym_checkpoint`) has
     its checkpoint when the episode in progress ends: the chunk after a due checkpoint also
     stops there (no metric row), the same in a resumed run as in an uninterrupted one."""
     pending = False  # a checkpoint is due, waiting for the episode to end
@@ -419,7 +419,7 @@ _FILES = (METRICS_CSV, METRICS_PARQUET, AGENT, "episodes.json", "run.json", SUMM
 
 def collect(task: RunTask) -> dict[str, Any]:
     """The finished run's payload: its summary and the bytes of its result files."""
-    from fuzzyrl.savefile import parse_json
+    from fuzzyrl.persistence.savefile import parse_json
 
     folder = Path(task.folder)
     files = {n: (folder / n).read_bytes() for n in _FILES if (folder / n).is_file()}

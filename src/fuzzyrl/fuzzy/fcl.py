@@ -503,7 +503,7 @@ def _read_path(path: Path) -> str:
     """The text of an FCL file: a regular file (not a FIFO or device, which are refused
     before reading) of at most :data:`MAX_FCL_BYTES` bytes of UTF-8."""
     from fuzzyrl.errors import SaveFileError
-    from fuzzyrl.savefile import read_regular_file
+    from fuzzyrl.persistence.savefile import read_regular_file
 
     try:
         return read_regular_file(path, MAX_FCL_BYTES, "FCL file").decode("utf-8")

@@ -33,7 +33,7 @@ from typing import Any, Literal
 import numpy as np
 
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.experiments import store
+from fuzzyrl.persistence import store
 from fuzzyrl.reproductions.verdicts import Verdict
 from fuzzyrl.studies import get_study
 

@@ -25,10 +25,10 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, QLearning, Sarsa, train_batch
-from fuzzyrl.agents.value_iteration import value_iteration
 from fuzzyrl.envs.grid.cliff import CliffWorld
 from fuzzyrl.envs.registration import make
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.planning.value_iteration import value_iteration
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
 from fuzzyrl.reproductions.intervals import fraction_interval, interval_text, mean_interval, median_interval

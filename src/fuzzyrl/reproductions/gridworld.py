@@ -31,11 +31,11 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, Linear, QLearning, RLearning, VisitCountStepSize
-from fuzzyrl.agents.policy_iteration import greedy_actions, policy_iteration, value_loss
-from fuzzyrl.agents.relative_value_iteration import policy_gain, relative_value_iteration
-from fuzzyrl.agents.value_iteration import greedy_policy, value_iteration
 from fuzzyrl.envs.grid.poole import CORNERS, PooleGridWorld, state_of
 from fuzzyrl.experiments.plots import plot_curves
+from fuzzyrl.planning.policy_iteration import greedy_actions, policy_iteration, value_loss
+from fuzzyrl.planning.relative_value_iteration import policy_gain, relative_value_iteration
+from fuzzyrl.planning.value_iteration import greedy_policy, value_iteration
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci, mean_interval

@@ -45,7 +45,6 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.agents import Boltzmann, Exponential, QLearning
-from fuzzyrl.agents.callbacks import BaseCallback
 from fuzzyrl.agents.r_learning import RLearning
 from fuzzyrl.envs.kick import ExpertKicker, KickGame, RoboCupKickEnv, kick_features, kick_outcome_features
 from fuzzyrl.envs.kick.plans import enumerate_plans
@@ -64,6 +63,7 @@ from fuzzyrl.reproductions.base import (
 )
 from fuzzyrl.reproductions.intervals import Interval, fmt_ci, mean_ci
 from fuzzyrl.rewards import FuzzyReward, FuzzyRewardWrapper
+from fuzzyrl.training.callbacks import BaseCallback
 
 CONFIGS = {  # label: (learner, reward, temperature)
     "rlearning_fuzzy": ("r_learning", "fuzzy", "falling"),

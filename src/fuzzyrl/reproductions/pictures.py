@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.experiments.plots import figure_axes
-from fuzzyrl.experiments.store import save_figure
+from fuzzyrl.persistence.store import save_figure
 
 
 def policy_panel(ax: Any, env: Any, q: np.ndarray, title: str, mismatched: set[int] | None = None) -> None:

@@ -10,11 +10,11 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.agents.fql_compiled import GreedyController, greedy_rollout
+from fuzzyrl.agents.compiled.fql import GreedyController, greedy_rollout
 from fuzzyrl.agents.fuzzy_q_learning import FuzzyQLearning
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.experiments.plots import figure_axes, moving_average
-from fuzzyrl.experiments.store import save_figure
+from fuzzyrl.persistence.store import save_figure
 from fuzzyrl.reproductions.base import Comparison
 
 #: fixed test starts of the goal-seeking tasks in the open field (target at (7, 7)): eight
@@ -43,7 +43,7 @@ def rollout(env: Any, policy: Callable[[Any], Any], pose: Sequence[float] | None
             max_steps: int = 300) -> Rollout:
     """Run ``policy(obs) -> action`` for one episode on ``env`` (unwrapped robot env or a
     wrapper of one) from ``pose`` (or a seeded random start).  A
-    :class:`~fuzzyrl.agents.fql_compiled.GreedyController` runs in FQL's compiled loop
+    :class:`~fuzzyrl.agents.compiled.fql.GreedyController` runs in FQL's compiled loop
     (the same episode)."""
     obs, info = env.reset(seed=seed, options=None if pose is None else {"pose": tuple(pose)})
     u: RobotEnv = env.unwrapped

@@ -29,7 +29,7 @@ import gymnasium
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, FuzzyQLearning, QLearning
-from fuzzyrl.agents.fql_compiled import GreedyController
+from fuzzyrl.agents.compiled.fql import GreedyController
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking, RobotGoalSeekingDiscrete
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts

@@ -34,8 +34,7 @@ import gymnasium
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, FuzzyQLearning
-from fuzzyrl.agents.callbacks import BaseCallback
-from fuzzyrl.agents.fql_compiled import GreedyController
+from fuzzyrl.agents.compiled.fql import GreedyController
 from fuzzyrl.envs.robot import RobotParams
 from fuzzyrl.envs.robot.obstacle_avoidance import GoalSeekingBlend, RobotObstacleAvoidance
 from fuzzyrl.experiments.plots import plot_curves
@@ -43,6 +42,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci
 from fuzzyrl.reproductions.robot_common import Rollout, outcomes, path_figure, rollout
+from fuzzyrl.training.callbacks import BaseCallback
 
 MAX_STEPS = 400
 SCENES = ("obstacle_field", "corridor", "wall_to_target")

@@ -45,9 +45,8 @@ import numba
 import numpy as np
 
 from fuzzyrl.agents import QLearning
-from fuzzyrl.agents import fast as _fast
+from fuzzyrl.agents.compiled import tabular as _fast
 from fuzzyrl.agents.exploration import EPSILON_GREEDY, RandomStream, greedy_action
-from fuzzyrl.agents.streams import UniformBlock
 from fuzzyrl.envs.robot import kernels as rk
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeekingDiscrete
 from fuzzyrl.envs.robot.sectors import sector_index
@@ -56,6 +55,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import Interval, above, median_ci
 from fuzzyrl.reproductions.robot_common import GOAL_TEST_STARTS, GreedySuccess, path_figure, plateau_episode, rollout
+from fuzzyrl.training.streams import UniformBlock
 
 SETS = ((9, 3), (11, 3), (13, 3), (19, 5))
 PAPER_EPISODES = {(9, 3): 3260, (11, 3): 4100, (13, 3): 6200, (19, 5): 8950}
@@ -106,7 +106,7 @@ def _compiled_episode(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: 
     """:func:`run_episode` compiled: the reset (``reset``: from the env's uniforms ``env_u``,
     :func:`~fuzzyrl.envs.robot.kernels.reset_one_box`), then ε-greedy steps of the robot
     (:func:`~fuzzyrl.envs.robot.kernels.robot_step`) with the tabular learner's choice and
-    Q-learning update (:mod:`fuzzyrl.agents.fast`), the agent's draws read from ``agent_u``,
+    Q-learning update (:mod:`fuzzyrl.agents.compiled.tabular`), the agent's draws read from ``agent_u``,
     until the episode ends or ``max_steps`` steps.  Returns ``(return, steps, env uniforms
     used, agent uniforms used)``; steps −1: the reset found no start (nothing changed)."""
     prm = _fast._unpack(p)

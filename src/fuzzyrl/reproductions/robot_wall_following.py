@@ -32,7 +32,7 @@ import gymnasium
 import numpy as np
 
 from fuzzyrl.agents import EpsilonGreedy, FuzzyQLearning
-from fuzzyrl.agents.fql_compiled import GreedyController
+from fuzzyrl.agents.compiled.fql import GreedyController
 from fuzzyrl.envs.robot import RobotParams
 from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
 from fuzzyrl.experiments.plots import plot_curves

@@ -41,7 +41,7 @@ from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.learned import save_learner_tables
 from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.experiments.plots import figure_axes
-from fuzzyrl.experiments.store import save_figure
+from fuzzyrl.persistence.store import save_figure
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.verdicts import check, direction, equivalence, similar, single_run, t_quantile
 

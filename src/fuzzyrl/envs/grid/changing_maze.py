@@ -21,7 +21,7 @@ from fuzzyrl.envs.grid.maze import parse_map as _parse_map
 from fuzzyrl.envs.state_checks import COUNT, Int, Maybe, Record, checked
 from fuzzyrl.envs.tabular import TransitionTables
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.loadcheck import Loaded
 
 BLOCKING_MAPS = ("blocking_before", "blocking_after")
 SHORTCUT_MAPS = ("shortcut_before", "shortcut_after")

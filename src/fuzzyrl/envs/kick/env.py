@@ -16,7 +16,7 @@ from fuzzyrl.envs.kick.planner import final_kick, kick_cycle, kick_to_point
 from fuzzyrl.envs.kick.server import RCSSSERVER_VERSION, ServerParams
 from fuzzyrl.envs.state_checks import checked, kick_schema
 from fuzzyrl.envs.window import WindowedEnv
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.loadcheck import Loaded
 
 __all__ = ["KickFeatures", "RoboCupKickEnv", "kick_features", "kick_outcome_features", "speed_and_direction",
            "step_info"]

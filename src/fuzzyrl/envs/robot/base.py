@@ -39,7 +39,7 @@ from fuzzyrl.envs.robot.worlds import Scenario, get_scenario
 from fuzzyrl.envs.state_checks import checked, robot_schema
 from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.loadcheck import Loaded
 
 __all__ = ["RobotEnv", "make_params"]
 

@@ -1,6 +1,6 @@
 """A soccer learner's Q-tables in a file, with the act semantics it was trained under.
 
-The file (a :mod:`fuzzyrl.savefile` archive of kind ``soccer_learner``, no pickle) holds the
+The file (a :mod:`fuzzyrl.persistence.savefile` archive of kind ``soccer_learner``, no pickle) holds the
 Q-tables, shape (tables, 128 states, actions): one table shared by the team's four field
 players, or one per field player (1–4, attackers then defenders); the action set (4 or 128),
 the four macro actions when they are not ours, the act semantics the tables were learned
@@ -23,8 +23,8 @@ import numpy as np
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.params import ACT_SEMANTICS
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
-from fuzzyrl.savefile import LoadLimits, read_archive, write_archive
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.persistence.savefile import LoadLimits, read_archive, write_archive
 
 KIND = "soccer_learner"
 VERSION = 1

@@ -88,6 +88,6 @@ def replay_html(recording: Recording, title: str | None = None) -> str:
 
 def write_replay(recording: Recording, path: str | Path, title: str | None = None) -> Path:
     """Write the page to ``path`` (under a temporary name first); returns the path."""
-    from fuzzyrl.savefile import atomic_write_bytes
+    from fuzzyrl.persistence.savefile import atomic_write_bytes
 
     return atomic_write_bytes(path, replay_html(recording, title).encode("utf-8"))  # a fresh temporary name

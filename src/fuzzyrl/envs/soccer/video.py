@@ -23,7 +23,7 @@ from fuzzyrl.envs.soccer import render as rd
 from fuzzyrl.envs.soccer.recording import Recording
 from fuzzyrl.envs.window import optional_import
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.safefs import temporary_beside
+from fuzzyrl.persistence.safefs import temporary_beside
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
 GIF_MAX_FPS = 25.0

@@ -11,7 +11,7 @@ map μ thereafter"; the optimal action map maximizes the value of every state.  
   within ``atol`` of the best (so ties do not make it cycle),
 
 until the policy is stable.  The model may be anything
-:func:`~fuzzyrl.agents.value_iteration.outcome_arrays` reads.  :func:`value_loss` measures
+:func:`~fuzzyrl.planning.value_iteration.outcome_arrays` reads.  :func:`value_loss` measures
 how much a learned Q-table's greedy policy loses against the optimum, ``V*(s) − V^π(s)``.
 """
 
@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.agents.value_iteration import outcome_arrays, value_iteration
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.planning.value_iteration import outcome_arrays, value_iteration
 from fuzzyrl.validation import check_int, check_range
 
 

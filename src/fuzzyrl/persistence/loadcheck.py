@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.errors import ConfigError, SaveFileError
-from fuzzyrl.savefile import DEFAULT_LIMITS, LoadLimits
+from fuzzyrl.persistence.savefile import DEFAULT_LIMITS, LoadLimits
 
 #: the largest step counter, episode length or count a save file may hold
 MAX_COUNT = 2**62

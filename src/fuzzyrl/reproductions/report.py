@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from fuzzyrl.experiments import store
+from fuzzyrl.persistence import store
 from fuzzyrl.studies import STUDIES
 
 _RESERVED = ("reproduction", "paper_vs_fuzzyrl")

@@ -39,7 +39,7 @@ ENV_DRAWS, AGENT_DRAWS = 2, 4
 #: Uniforms drawn per block (per stream) by the compiled loops.
 BLOCK = 1 << 16
 #: Steps' worth of uniforms in the first block of a loop that refills with
-#: :meth:`~fuzzyrl.agents.streams.UniformBlock.refill` (``learn`` for one episode draws little).
+#: :meth:`~fuzzyrl.training.streams.UniformBlock.refill` (``learn`` for one episode draws little).
 FIRST_STEPS = 256
 
 
@@ -552,7 +552,7 @@ def compiled_world(
     wrappers that do not change its data (TimeLimit, OrderEnforcing, PassiveEnvChecker);
     ``None`` otherwise (the generic per-step path is used).  ``own_dynamics`` names
     TabularEnv subclasses with their own ``step``/``reset`` that a caller's kernel emulates
-    (the changing mazes of :mod:`fuzzyrl.agents.dyna_fast`)."""
+    (the changing mazes of :mod:`fuzzyrl.agents.compiled.dyna`)."""
     limit: TimeLimit | None = None
     e = env
     while not isinstance(e, TabularEnv):

@@ -15,7 +15,7 @@ This assumes ``reset()`` depends on nothing but its seed and ``np_random`` (true
 Gymnasium env that follows the seeding rules).  An env that can save its state in the middle
 of an episode implements ``get_state() -> dict`` (JSON-ready data) and ``set_state(dict)`` on
 its unwrapped object; the checkpoint then uses those instead
-(:func:`fuzzyrl.experiments.checkpoint.env_state`).
+(:func:`fuzzyrl.persistence.checkpoint.env_state`).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.persistence.loadcheck import Loaded
 
 __all__ = ["EpisodeStart", "at_episode_start", "episode_state", "needs_episode_start", "restore_episode_state"]
 
@@ -87,7 +87,7 @@ def episode_state(env: Any) -> dict[str, Any]:
     if rec is None:
         raise ConfigError(
             f"cannot checkpoint env {type(u).__name__}: it has no get_state()/set_state() (nor an 's' "
-            "attribute); wrap it in fuzzyrl.experiments.gym_checkpoint.EpisodeStart to checkpoint it "
+            "attribute); wrap it in fuzzyrl.persistence.gym_checkpoint.EpisodeStart to checkpoint it "
             "between episodes, or add get_state()/set_state() to checkpoint it at any step"
         )
     if rec.steps_since_reset != 0:

@@ -1,4 +1,4 @@
-"""One save template for every learner (format ``agent`` version 2 of :mod:`fuzzyrl.savefile`).
+"""One save template for every learner (format ``agent`` version 2 of :mod:`fuzzyrl.persistence.savefile`).
 
 A save file holds
 
@@ -19,9 +19,9 @@ state.  A learner takes part through :class:`Persistent`'s hooks: ``_state_entri
 parameters; default ``cls(env, seed=seed, **parameters)``) and ``_restore_state`` (check
 and put back what it added).
 
-A save file is untrusted input: reading it is bounded (:class:`fuzzyrl.savefile.LoadLimits`,
+A save file is untrusted input: reading it is bounded (:class:`fuzzyrl.persistence.savefile.LoadLimits`,
 ``limits=``), and everything restored — here the common state, in each learner's
-``_restore_state`` its own — is checked with :class:`fuzzyrl.loadcheck.Loaded` against the
+``_restore_state`` its own — is checked with :class:`fuzzyrl.persistence.loadcheck.Loaded` against the
 learner's spaces before the learner is returned; anything wrong is a
 :class:`~fuzzyrl.errors.SaveFileError`.  Version 1 files of the tabular learners (the only
 kind that was called ``agent``) still load; R-learning's v1 files named its step sizes the
@@ -36,11 +36,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl.agents.registry import agent_class
-from fuzzyrl.agents.seeding import AgentSeeds
-from fuzzyrl.agents.streams import ScriptedStream
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
-from fuzzyrl.savefile import LoadLimits, read_archive, write_archive
+from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.persistence.savefile import LoadLimits, read_archive, write_archive
+from fuzzyrl.training.seeding import AgentSeeds
+from fuzzyrl.training.streams import ScriptedStream
 
 KIND = "agent"
 VERSION = 2
@@ -69,7 +69,7 @@ class Persistent:
         """Rebuild a learner saved by :meth:`save`, attached to ``env`` if given (learning then
         continues the saved episode when ``env`` is in its saved state).  The file is untrusted
         input: every value is checked against the learner's spaces, and reading is bounded by
-        ``limits`` (a :class:`fuzzyrl.savefile.LoadLimits`; default its defaults)."""
+        ``limits`` (a :class:`fuzzyrl.persistence.savefile.LoadLimits`; default its defaults)."""
         return load_learner(cls, path, env, limits, **build)
 
     # ------------------------------------------------------------------ hooks

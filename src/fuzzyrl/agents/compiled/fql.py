@@ -9,7 +9,7 @@ an env that forwards its steps unchanged to one — see :class:`RobotWorld`).  T
 the per-step path's arithmetic in the same order (the reductions are the sequential
 :func:`weighted_sum` and :func:`total` the per-step path calls too; the robot's step is
 :mod:`fuzzyrl.envs.robot.kernels`, which the Python env calls) and reads the agent's
-uniforms from a block of its generator (:class:`~fuzzyrl.agents.streams.UniformBlock`: the
+uniforms from a block of its generator (:class:`~fuzzyrl.training.streams.UniformBlock`: the
 same doubles, in the same order, as the per-step ``rng.random()`` calls), so for the same
 seed both paths give the same episode returns and q-values bit for bit (tested).  Resets
 (the env's start draws) stay in Python: the kernel returns at every episode's end.
@@ -27,10 +27,8 @@ import numpy as np
 from gymnasium.wrappers import OrderEnforcing, PassiveEnvChecker, TimeLimit
 from numba import njit
 
-from fuzzyrl.agents.callbacks import BaseCallback, CallbackList
+from fuzzyrl.agents.compiled.tabular import FIRST_STEPS, SCHEDULE_KINDS, _sched
 from fuzzyrl.agents.exploration import BOLTZMANN, EPSILON_GREEDY
-from fuzzyrl.agents.fast import FIRST_STEPS, SCHEDULE_KINDS, _sched
-from fuzzyrl.agents.streams import UniformBlock
 from fuzzyrl.envs.robot import kernels as rk
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking
@@ -39,6 +37,8 @@ from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.fuzzy import compile_system
 from fuzzyrl.fuzzy.kernels import H_CLIP, H_KIND, H_NOUT, H_NRULES, H_NTIN, H_STACK, fire_strengths, run_range
+from fuzzyrl.training.callbacks import BaseCallback, CallbackList
+from fuzzyrl.training.streams import UniformBlock
 
 __all__ = ["GreedyController", "RobotWorld", "fast_chunk", "fql_run", "greedy_rollout", "total", "weighted_sum"]
 

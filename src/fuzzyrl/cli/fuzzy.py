@@ -79,7 +79,7 @@ def _draw(make: Any, path: Path, what: str) -> None:
     import matplotlib.pyplot as plt
 
     from fuzzyrl.errors import ConfigError
-    from fuzzyrl.savefile import atomic_write_bytes
+    from fuzzyrl.persistence.savefile import atomic_write_bytes
 
     try:
         buf = io.BytesIO()

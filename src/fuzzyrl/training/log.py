@@ -79,7 +79,7 @@ class Logger:
 
     def _tb(self) -> Any:
         if self._writer is None and self.tensorboard_log is not None:
-            from fuzzyrl.experiments.tensorboard import EventWriter
+            from fuzzyrl.training.tensorboard import EventWriter
 
             if self.dir is None:  # one folder per learner; each learn() call adds a file to it
                 self.dir = _next_run_dir(self.tensorboard_log, self.name)

@@ -16,7 +16,7 @@ before anything is read or allocated, and a member that decompresses to more tha
 declared is cut off at the limit.  JSON nesting deeper than ``json_depth`` (32),
 ``NaN``/``Infinity`` and numbers that overflow a float are refused.  The sizes implied by
 declared spaces (``n_states × n_actions`` and the like) are capped at ``cells`` (2**24)
-table entries before a learner is built (see :mod:`fuzzyrl.loadcheck`).  A refusal names
+table entries before a learner is built (see :mod:`fuzzyrl.persistence.loadcheck`).  A refusal names
 the member or entry, the size and the limit; pass ``LoadLimits(member_bytes=...)`` to load
 a larger file on purpose.
 """

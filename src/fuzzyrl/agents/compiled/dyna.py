@@ -1,6 +1,6 @@
 """The compiled Dyna loop: world, Q-learning, model learning and planning in one Numba kernel.
 
-:func:`run_dyna` is :func:`fuzzyrl.agents.fast.tabular_kernel`'s loop for Dyna-Q/Dyna-Q+
+:func:`run_dyna` is :func:`fuzzyrl.agents.compiled.tabular.tabular_kernel`'s loop for Dyna-Q/Dyna-Q+
 (:mod:`fuzzyrl.agents.dyna`): after each real step it records the transition in the table
 model and makes ``n_planning`` planning updates, and it steps worlds that change
 (:class:`~fuzzyrl.envs.tabular.ChangingLayouts`, such as the changing mazes: one table set
@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from fuzzyrl.agents.fast import (
+from fuzzyrl.agents.compiled.tabular import (
     ST_EP_LEN,
     ST_N_EP,
     ST_PENDING,

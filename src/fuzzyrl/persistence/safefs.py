@@ -1,7 +1,7 @@
 """Writing output files without following links or sharing names by accident.
 
 Every file fuzzyrl writes goes through here or through
-:func:`fuzzyrl.savefile.atomic_write_bytes` (what ``fuzzyrl.experiments.store``'s writers,
+:func:`fuzzyrl.persistence.savefile.atomic_write_bytes` (what ``fuzzyrl.persistence.store``'s writers,
 agents' ``save`` and the reports use: a new temporary file with a random name,
 ``O_CREAT | O_EXCL``, renamed over the target, so a link at the target is replaced, never
 written through):

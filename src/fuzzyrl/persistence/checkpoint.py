@@ -26,9 +26,9 @@ state, its ``s`` (the tabular worlds' current state) and ``lastaction``, and eve
 ``TimeLimit``'s ``_elapsed_steps``.  An env that offers ``get_state() -> dict`` and
 ``set_state(dict)`` on its unwrapped object is snapshotted through those instead.  Any other
 Gymnasium env is checkpointed between episodes only, through its generator
-(:mod:`fuzzyrl.experiments.gym_checkpoint`).  A
+(:mod:`fuzzyrl.persistence.gym_checkpoint`).  A
 checkpoint is untrusted input on resume: every value is checked against the env's spaces
-(:mod:`fuzzyrl.loadcheck`) and anything wrong is a SaveFileError.
+(:mod:`fuzzyrl.persistence.loadcheck`) and anything wrong is a SaveFileError.
 """
 
 from __future__ import annotations
@@ -48,10 +48,10 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.errors import ConfigError, FuzzyRLError, SaveFileError
-from fuzzyrl.experiments import gym_checkpoint, store
-from fuzzyrl.loadcheck import MAX_COUNT, Loaded
-from fuzzyrl.safefs import open_nofollow
-from fuzzyrl.savefile import DEFAULT_LIMITS, LoadLimits, parse_json
+from fuzzyrl.persistence import gym_checkpoint, store
+from fuzzyrl.persistence.loadcheck import MAX_COUNT, Loaded
+from fuzzyrl.persistence.safefs import open_nofollow
+from fuzzyrl.persistence.savefile import DEFAULT_LIMITS, LoadLimits, parse_json
 
 PREFIX = "ckpt-"
 KEEP = 2

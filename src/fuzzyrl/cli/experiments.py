@@ -2,7 +2,7 @@
 
 :func:`add_parsers` registers them on the main CLI's subparsers (each sets ``func``, which
 returns the exit code); :func:`main` is a standalone entry
-(``python -m fuzzyrl.experiments.cli run FILE``).
+(``python -m fuzzyrl.cli.experiments run FILE``).
 
 Exit codes: 0 done; 2 bad input (config, file, address, existing run, a run in use by
 another process, an unwritable or full output location) with one line on stderr and nothing
@@ -126,7 +126,7 @@ def cmd_run(args: argparse.Namespace, sweep: bool = False) -> int:
     from fuzzyrl.experiments.executors import make_executor
     from fuzzyrl.experiments.lock import RunLock
     from fuzzyrl.experiments.runner import log_line
-    from fuzzyrl.safefs import refuse_links
+    from fuzzyrl.persistence.safefs import refuse_links
 
     if args.resume and args.force:
         raise ConfigError("--resume and --force contradict each other; give one")
@@ -298,7 +298,7 @@ def add_parsers(subparsers: Any) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Standalone entry: ``python -m fuzzyrl.experiments.cli {run,sweep,results} …``."""
+    """Standalone entry: ``python -m fuzzyrl.cli.experiments {run,sweep,results} …``."""
     parser = argparse.ArgumentParser(prog="fuzzyrl", description="fuzzyrl experiments")
     add_parsers(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(argv)

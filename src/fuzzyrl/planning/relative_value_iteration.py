@@ -29,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.agents.value_iteration import outcome_arrays
 from fuzzyrl.envs.tabular import TransitionTables
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.planning.value_iteration import outcome_arrays
 from fuzzyrl.validation import check_int, check_range
 
 

@@ -31,12 +31,12 @@ import gymnasium as gym
 from gymnasium.wrappers import OrderEnforcing
 
 from fuzzyrl import validation as v
-from fuzzyrl.agents.callbacks import BaseCallback, make_callback, step_locals
-from fuzzyrl.agents.exploration import RandomStream
-from fuzzyrl.agents.progress import run_in_chunks
-from fuzzyrl.agents.seeding import AgentSeeds, make_seeds
-from fuzzyrl.agents.training_log import Logger, check_logging
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.policies import RandomStream
+from fuzzyrl.training.callbacks import BaseCallback, make_callback, step_locals
+from fuzzyrl.training.log import Logger, check_logging
+from fuzzyrl.training.progress import run_in_chunks
+from fuzzyrl.training.seeding import AgentSeeds, make_seeds
 
 UNLIMITED = 2**62
 
@@ -96,7 +96,7 @@ class InteractiveAgent:
     _env_seeded: bool
     _stop_requested: bool = False  # the callback asked to stop during the last chunk
     _reset_obs: Any = None  # the observation of the last reset (SB3's ``new_obs`` after an episode's end)
-    #: ``tensorboard_log=`` and ``verbose=`` of the constructor (:mod:`fuzzyrl.agents.training_log`)
+    #: ``tensorboard_log=`` and ``verbose=`` of the constructor (:mod:`fuzzyrl.training.log`)
     tensorboard_log: Any = None
     verbose: int = 0
     _logger: Logger | None = None
@@ -127,7 +127,7 @@ class InteractiveAgent:
 
     @property
     def logger(self) -> Logger:
-        """SB3's ``model.logger``: ``record(key, value)`` / ``dump(step)`` (see :mod:`fuzzyrl.agents.training_log`)."""
+        """SB3's ``model.logger``: ``record(key, value)`` / ``dump(step)`` (see :mod:`fuzzyrl.training.log`)."""
         if self._logger is None:
             self._logger = Logger(self.tensorboard_log, self.verbose, type(self).__name__)
         return self._logger

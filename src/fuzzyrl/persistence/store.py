@@ -1,7 +1,7 @@
 """Atomic writers for results: JSON, CSV and PNG files that are never half-written.
 
 Every file goes to a temporary name in its folder and is renamed into place
-(:func:`fuzzyrl.savefile.atomic_write_bytes`), so a crash leaves the old file or the new
+(:func:`fuzzyrl.persistence.savefile.atomic_write_bytes`), so a crash leaves the old file or the new
 one, never a torn one.
 """
 
@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.errors import NonFiniteError
-from fuzzyrl.savefile import atomic_write_bytes
+from fuzzyrl.persistence.savefile import atomic_write_bytes
 
 
 def _jsonable(obj: Any) -> Any:

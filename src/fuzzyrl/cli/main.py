@@ -48,7 +48,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     else:
         results = _reproduce_in_pool(names, workers, args)
     if args.name == "all":
-        from fuzzyrl.experiments.report import write_report, write_results_md
+        from fuzzyrl.reproductions.report import write_report, write_results_md
 
         path = write_report(results, Path(args.out))
         md = Path(args.results_md) if args.results_md else Path(args.out) / "report" / "RESULTS.md"
@@ -101,7 +101,7 @@ def _print_table(res: dict) -> None:
 
     meta = res["reproduction"]
     table = Table(title=f"{meta['name']}: {meta['title']} ({meta['elapsed_seconds']:.1f} s)")
-    from fuzzyrl.experiments.report import row_outcome
+    from fuzzyrl.reproductions.report import row_outcome
 
     for col in ("quantity", "paper", "fuzzyrl", "outcome", "kind", "n", "estimate"):
         table.add_column(col)
@@ -117,7 +117,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="fuzzyrl", description="Reinforcement learning with fuzzy knowledge: worlds, learners, reproductions."
     )
     from fuzzyrl import __version__
-    from fuzzyrl.experiments.cli import positive_int
+    from fuzzyrl.cli.experiments import positive_int
 
     parser.add_argument("--version", action="version", version=f"fuzzyrl {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -144,13 +144,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--results-md", metavar="PATH", help="with 'all': also write the markdown summary here (e.g. docs/RESULTS.md)"
     )
     p.set_defaults(func=_cmd_reproduce)
-    from fuzzyrl.experiments.cli import add_parsers
+    from fuzzyrl.cli.experiments import add_parsers
 
     add_parsers(sub)
-    from fuzzyrl.fuzzy.cli import add_parser as add_fuzzy
+    from fuzzyrl.cli.fuzzy import add_parser as add_fuzzy
 
     add_fuzzy(sub)
-    from fuzzyrl.envs.soccer.cli import add_parser as add_soccer
+    from fuzzyrl.cli.soccer import add_parser as add_soccer
 
     add_soccer(sub)
     return parser
@@ -171,7 +171,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.close()
         return 0
     except OSError as exc:  # an unwritable, read-only or full output location, a missing file
-        from fuzzyrl.experiments.cli import os_error_text
+        from fuzzyrl.cli.experiments import os_error_text
 
         print(f"fuzzyrl {args.command}: error: {os_error_text(exc)}", file=sys.stderr)
         return 2
