@@ -80,11 +80,16 @@ def automaton_learn(i: int) -> dict[str, np.ndarray]:
     """L_RP (L_RI when ``b = 0``) with ``AUTOMATA_PARAMS[i]``, 400 pulls per seed 0, 1, 7:
     the probability vectors, actions and rewards."""
     a, b = AUTOMATA_PARAMS[i]
-    p, acts, rews = [], [], []
+    p: list[np.ndarray] = []
+    acts: list[int] = []
+    rews: list[float] = []
     for s in (0, 1, 7):
         agent = (LinearRewardInaction(BernoulliBandit(AUTOMATA_ARMS), a=a, seed=s) if b == 0.0
                  else LinearRewardPenalty(BernoulliBandit(AUTOMATA_ARMS), a=a, b=b, seed=s))  # fmt: skip
-        agent.learn(400, callback=lambda info: bool(acts.append(int(info["action"])) or rews.append(float(info["reward"])) or True))
+        seen: list[tuple[int, float]] = []
+        agent.learn(400, callback=lambda info, seen=seen: seen.append((int(info["action"]), float(info["reward"]))))
+        acts += [x[0] for x in seen]
+        rews += [x[1] for x in seen]
         p.append(agent.p.copy())
     return {"p": np.array(p), "actions": np.array(acts).reshape(3, 400), "rewards": np.array(rews).reshape(3, 400)}
 
@@ -113,7 +118,7 @@ def load(name: str) -> dict[str, np.ndarray]:
     """The pinned arrays of run ``name``."""
     prefix = name + "/"
     with np.load(GOLDEN) as data:
-        return {k[len(prefix):]: data[k] for k in data.files if k.startswith(prefix)}
+        return {k[len(prefix) :]: data[k] for k in data.files if k.startswith(prefix)}
 
 
 def assert_golden(name: str, got: dict[str, np.ndarray]) -> None:
