@@ -1,10 +1,12 @@
 """Dyna-Q / Dyna-Q+: model and τ bookkeeping by hand, planning counts and draws, the bonus,
-compiled == per-step, save/load resume, bad parameters."""
+golden trajectories of both paths, Q* of a corridor solved by hand, refusals of subclasses
+and step sizes the compiled update cannot make, save/load resume, bad parameters."""
 
 from __future__ import annotations
 
 import math
 
+import golden_runs
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -14,7 +16,6 @@ from fuzzyrl.agents import (
     Boltzmann,
     DynaQ,
     DynaQPlus,
-    EpsilonGreedy,
     Linear,
     QLearning,
     ScriptedStream,
@@ -93,15 +94,7 @@ def test_no_planning_is_q_learning_bit_for_bit() -> None:
     assert np.array_equal(dyna.q_table, q.q_table) and dyna.episode_returns == q.episode_returns
 
 
-CASES = [
-    (DynaQ, "fuzzyrl/BlockingMaze-v0", {"change_step": 400}, EpsilonGreedy(0.1), 1.0),
-    (DynaQPlus, "fuzzyrl/BlockingMaze-v0", {"change_step": 400}, EpsilonGreedy(0.1), 1.0),
-    (DynaQPlus, "fuzzyrl/ShortcutMaze-v0", {"change_step": 700}, Boltzmann(0.05), 0.5),
-    (DynaQ, "fuzzyrl/BlockingMaze-v0", {"change_step": 400}, Boltzmann(0.01), 1.0),
-    (DynaQ, "fuzzyrl/MazeWorld-v0", {"map": "dyna", "goal_mode": "terminate"}, Boltzmann(Linear(1.0, 0.01, 1500)), 0.1),
-    (DynaQ, "fuzzyrl/ShortcutMaze-v0", {"change_step": 700}, EpsilonGreedy(Linear(1.0, 0.05, 1500)), "1/n"),
-    (DynaQPlus, "fuzzyrl/CliffWorld-v0", {"is_slippery": True, "max_episode_steps": 60}, EpsilonGreedy(0.2), 0.5),
-]
+CASES = golden_runs.DYNA_CASES
 
 
 def _without_lastaction(state: dict) -> dict:
@@ -113,17 +106,82 @@ def _without_lastaction(state: dict) -> dict:
     return state
 
 
-@pytest.mark.parametrize(("cls", "env_id", "env_kw", "expl", "alpha"), CASES)
-def test_compiled_equals_per_step(cls, env_id, env_kw, expl, alpha) -> None:
+@pytest.mark.parametrize("fast_path", [True, False])
+@pytest.mark.parametrize("case", range(len(CASES)))
+def test_learn_gives_the_golden_trajectory(case, fast_path) -> None:
+    """Short seeded runs on the built-in worlds, the compiled loop and the per-step path, give
+    the Q-table, counts, model, episodes and generator position pinned in golden_runs.npz."""
+    golden_runs.assert_golden(f"dyna_learn_{case}", golden_runs.dyna_learn(case, fast_path))
+
+
+def test_per_step_paths_give_the_golden_trajectory() -> None:
+    """A Gymnasium env that is not a built-in world, update() with a 1/n step size (its TD
+    errors too) and learn() with a callback: the pinned numbers."""
+    golden_runs.assert_golden("dyna_frozen_lake", golden_runs.dyna_frozen_lake())
+    golden_runs.assert_golden("dyna_update", golden_runs.dyna_update())
+    cls, env_id, env_kw, expl, alpha = CASES[2]
+    agent = cls(gym.make(env_id, **env_kw), alpha=alpha, exploration=expl, n_planning=6, kappa=1e-3, seed=9)
+    steps: list[int] = []
+    agent.learn(2000, callback=lambda info: steps.append(1))
+    assert len(steps) == 2000
+    golden_runs.assert_golden("dyna_learn_2", golden_runs._dyna_out(agent))
+
+
+def test_both_paths_leave_the_env_and_generators_alike() -> None:
+    """The env's cell, clock, layout and generator after the compiled loop and the per-step path."""
+    cls, env_id, env_kw, expl, alpha = CASES[1]
+
     def make():
         return cls(gym.make(env_id, **env_kw), alpha=alpha, exploration=expl, n_planning=6, kappa=1e-3, seed=9)
 
     fast, slow = make().learn(2000, fast_path=True), make().learn(2000, fast_path=False)
-    for name in ("q_table", "visits", "model_next", "model_reward", "model_terminal", "last_tried", "planning_pairs"):
-        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
-    assert fast.episode_lengths == slow.episode_lengths and fast.episode_returns == slow.episode_returns
     assert _without_lastaction(env_state(fast.env)) == _without_lastaction(env_state(slow.env))
-    assert fast.rng.random() == slow.rng.random()
+
+
+def test_planning_converges_to_the_optimal_values_solved_by_hand() -> None:
+    """Each transition of the corridor ``0 - 1 - D`` (RIGHT moves on, LEFT moves back, the
+    left wall bounces, reward 1 on reaching D, γ = 0.9) seen once, then planning alone, α = 1:
+    Q = Q*, which by hand is Q*(1, R) = 1, Q*(0, R) = γ, Q*(1, L) = Q*(0, L) = γ²."""
+    gamma = 0.9
+    agent = DynaQ(None, n_states=3, n_actions=2, alpha=1.0, gamma=gamma, n_planning=0, seed=0)
+    for s, a, r, s2, term in [(0, 0, 0.0, 0, False), (0, 1, 0.0, 1, False), (1, 0, 0.0, 0, False),
+                              (1, 1, 1.0, 2, True)]:  # fmt: skip
+        agent.update(s, a, r, s2, term)
+    agent.n_planning = 4000
+    agent.update(1, 1, 1.0, 2, True)
+    assert agent.q_table[:2].tolist() == [[gamma**2, gamma], [gamma**2, 1.0]]
+
+
+def test_a_subclass_that_overrides_the_bootstrap_is_refused() -> None:
+    class DynaSarsa(DynaQ):
+        def _bootstrap(self, s2: int, next_action: int | None) -> float:
+            return 0.0
+
+    with pytest.raises(ConfigError, match="DynaSarsa: overrides _bootstrap"):
+        DynaSarsa(BlockingMaze(), seed=0)
+
+
+def test_a_step_size_the_compiled_update_cannot_evaluate_is_refused() -> None:
+    class Halving(Linear):
+        def value(self, t: int) -> float:
+            return 0.5 ** (t + 1)
+
+    with pytest.raises(ConfigError, match="alpha=.*Halving.*not a step size the compiled update evaluates"):
+        DynaQ(BlockingMaze(), alpha=Halving(0.5, 0.1, 100), seed=0)
+
+
+def test_a_subclass_that_overrides_the_update_runs_per_step_with_its_update() -> None:
+    class Counting(DynaQPlus):
+        calls = 0
+
+        def _update_index(self, s, a, r, s2, terminated, next_action):
+            type(self).calls += 1
+            return super()._update_index(s, a, r, s2, terminated, next_action)
+
+    agent = Counting(BlockingMaze(), seed=0)
+    assert "overrides _update_index" in agent._fast_refusal(agent._compiled_world(), None)
+    agent.learn(300)
+    assert Counting.calls == 300 and agent.visits.sum() == 300 * (1 + agent.n_planning)
 
 
 @pytest.mark.parametrize("work", [1, 7, 50])

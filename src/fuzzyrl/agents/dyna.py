@@ -46,7 +46,6 @@ Save files hold the model, ``last_tried`` and the planning list.
 
 from __future__ import annotations
 
-import math
 from typing import Any, ClassVar
 
 import numpy as np
@@ -55,7 +54,9 @@ from fuzzyrl import validation as v
 from fuzzyrl.agents import dyna_fast, fast
 from fuzzyrl.agents.q_learning import QLearning
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.step_size import VisitCountStepSize
+from fuzzyrl.agents.schedules import Constant, Exponential, Linear
+from fuzzyrl.agents.step_size import ConstantStepSize, VisitCountStepSize
+from fuzzyrl.agents.tabular import _defined_in
 from fuzzyrl.envs.tabular import ChangingLayouts
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded
@@ -105,6 +106,9 @@ class DynaQ(QLearning):
             raise ConfigError(f"{where}: plan_untried={plan_untried!r} must be True or False")
         self.plan_untried = bool(plan_untried)
         super().__init__(env, alpha, gamma, exploration, q_init, seed, n_states, n_actions)
+        refusal = _compiled_update_refusal(self)
+        if refusal is not None:
+            raise ConfigError(f"{where}: {refusal}")
         n_s, n_a = self.n_states, self.n_actions
         #: the model: next state (−1: the pair is not in the model), reward, terminated.
         self.model_next = np.full((n_s, n_a), -1, dtype=np.int64)
@@ -133,56 +137,43 @@ class DynaQ(QLearning):
 
     # ------------------------------------------------------------------ direct RL + model + planning
     def _update_index(self, s: int, a: int, r: float, s2: int, terminated: bool, next_action: int | None) -> float:
-        td = super()._update_index(s, a, r, s2, terminated, next_action)
-        self._record(s, a, r, s2, terminated)
-        self._plan()
-        return td
+        """The real step's update, model entry and planning: the compiled functions of
+        :mod:`fuzzyrl.agents.dyna_fast` (the loop's own), called from Python."""
+        self._flat()  # the tables contiguous, of the compiled functions' types
+        arrays = (self.q_table, self.visits, self.model_next, self.model_reward, self.model_terminal,
+                  self.last_tried, self.planning_pairs, self.model_counters)  # fmt: skip
+        p, t, kappa = self._parameters(), self.num_timesteps, self.kappa
+        first = min(self.n_planning, dyna_fast.WORK_PER_CALL)  # then back in Python (signals handled)
+        td = dyna_fast.update(*arrays, s, a, r, s2, terminated, p, self.plan_untried, t, first, kappa,
+                              self._uniforms(first))  # fmt: skip
+        for done in range(first, self.n_planning, dyna_fast.WORK_PER_CALL):
+            k = min(dyna_fast.WORK_PER_CALL, self.n_planning - done)
+            dyna_fast.plan(*arrays, k, kappa, p, t, self._uniforms(k))
+        return float(td)
 
-    def _record(self, s: int, a: int, r: float, s2: int, terminated: bool) -> None:
-        counters, n_a = self.model_counters, self.n_actions
-        k = int(counters[dyna_fast.CT_MODEL_STEPS]) + 1
-        counters[dyna_fast.CT_MODEL_STEPS] = k
-        if self.model_next[s, a] < 0:
-            n = int(counters[dyna_fast.CT_PAIRS])
-            new = range(n_a) if self.plan_untried else (a,)
-            for b in new:
-                self.planning_pairs[n] = s * n_a + b
-                n += 1
-                self.model_next[s, b], self.model_reward[s, b], self.model_terminal[s, b] = s, 0.0, False
-            counters[dyna_fast.CT_PAIRS] = n
-        self.model_next[s, a], self.model_reward[s, a], self.model_terminal[s, a] = s2, r, terminated
-        self.last_tried[s, a] = k
-
-    def _plan(self) -> None:
-        n_pairs, now, n_a = self.n_model_pairs, self.model_steps, self.n_actions
-        if n_pairs == 0:
-            return
-        pairs, nxt, rew, term, last = (
-            self.planning_pairs,
-            self.model_next,
-            self.model_reward,
-            self.model_terminal,
-            self.last_tried,
-        )
-        update, kappa = super()._update_index, self.kappa
-        for _ in range(self.n_planning):
-            i = min(int(self.rng.random() * n_pairs), n_pairs - 1)
-            s, a = divmod(int(pairs[i]), n_a)
-            r = float(rew[s, a]) + kappa * math.sqrt(float(now - last[s, a]))
-            update(s, a, r, int(nxt[s, a]), bool(term[s, a]), None)
+    def _uniforms(self, n: int) -> Any:
+        """The source of ``n`` planning draws: the agent's NumPy generator itself (the compiled
+        code draws from it), or ``n`` numbers taken now from a scripted stream."""
+        if isinstance(self.rng, np.random.Generator):
+            return self.rng
+        return np.array([self.rng.random() for _ in range(n)], dtype=np.float64)
 
     # ------------------------------------------------------------------ compiled path
     def _compiled_world(self) -> Any:
         return fast.compiled_world(self.env, own_dynamics=(ChangingLayouts,))
+
+    def _fast_refusal(self, world: Any, cb: Any) -> str | None:
+        if _defined_in(type(self), "_update_index") is not DynaQ:
+            return f"{type(self).__name__} overrides _update_index (the compiled loop makes DynaQ's updates)"
+        return super()._fast_refusal(world, cb)
 
     def _learn_fast(self, n_steps: int, max_episodes: int, world: Any, limit: Any) -> None:
         w = dyna_fast.world_arrays(world)
         changing = isinstance(world, ChangingLayouts)
         clock = np.array([world.layout, world.total_steps] if changing else [0, 0], dtype=np.int64)
         loop, ep_ret, out_r, out_l, max_steps = self._fast_buffers(n_steps, max_episodes, limit)
-        alpha_kind = 1 if isinstance(self.alpha, VisitCountStepSize) else 0
         chunk = np.zeros(4, dtype=np.int64)
-        expl_params, alpha_params = self.exploration.params(), self.alpha.params()
+        expl_params, params = self.exploration.params(), self._parameters()
         done = False
         while not done:  # bounded work per call: back in Python (signals handled) every ~10⁶ updates
             done = dyna_fast.run_dyna(
@@ -191,7 +182,7 @@ class DynaQ(QLearning):
                 self.model_counters,
                 w.n_out, w.next_state, w.cum_prob, w.reward, w.terminal, w.init_states, w.init_cum,
                 w.change_steps, w.walled, clock,
-                self.exploration.code, expl_params, alpha_kind, alpha_params, self.gamma,
+                self.exploration.code, expl_params, params,
                 self.n_planning, self.kappa, self.plan_untried, max_steps,
                 loop, ep_ret, world.np_random, self.rng, out_r, out_l, max_episodes, chunk, dyna_fast.WORK_PER_CALL,
             )  # fmt: skip
@@ -223,6 +214,20 @@ class DynaQ(QLearning):
         super()._restore_state(chk, state, arrays, env)
         for name in _MODEL_ARRAYS:
             getattr(self, name)[...] = arrays[name]
+
+
+def _compiled_update_refusal(agent: DynaQ) -> str | None:
+    """Why the compiled update of :mod:`fuzzyrl.agents.dyna_fast` cannot make ``agent``'s
+    updates (``None``: it can): it is Q-learning's, with a built-in step size."""
+    if _defined_in(type(agent), "_bootstrap") is not QLearning:
+        return ("overrides _bootstrap, but Dyna's updates are the compiled Q-learning update "
+                "(fuzzyrl.agents.dyna_fast); override _update_index to change the whole step")  # fmt: skip
+    alpha = agent.alpha
+    scheduled = type(alpha) is ConstantStepSize and type(alpha.schedule) in (Constant, Linear, Exponential)
+    if not (scheduled or type(alpha) is VisitCountStepSize):
+        return (f"alpha={alpha!r} is not a step size the compiled update evaluates "
+                "(a float, a Constant, Linear or Exponential schedule, or '1/n')")  # fmt: skip
+    return None
 
 
 def _check_model(chk: Loaded, arrays: dict[str, np.ndarray], n_s: int, n_a: int) -> None:

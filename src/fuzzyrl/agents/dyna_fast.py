@@ -1,13 +1,16 @@
-"""The compiled Dyna loop: world, Q-learning, model learning and planning in one Numba kernel.
+"""Dyna-Q/Dyna-Q+'s arithmetic (:mod:`fuzzyrl.agents.dyna`), compiled, and the compiled Dyna loop.
 
-:func:`run_dyna` is :func:`fuzzyrl.agents.fast.tabular_kernel`'s loop for Dyna-Q/Dyna-Q+
-(:mod:`fuzzyrl.agents.dyna`): after each real step it records the transition in the table
-model and makes ``n_planning`` planning updates, and it steps worlds that change
+The only implementation of a Dyna step: :func:`observe` (the Q-learning update of
+:func:`fuzzyrl.agents.fast._learn`, the tabular learners' one TD update, then :func:`record`,
+the model's entry) and :func:`plan` (the planning updates).  The per-step path calls them
+from Python through :func:`update` (any Gymnasium env, ``update()``, callbacks); :func:`run_dyna`
+is :func:`fuzzyrl.agents.fast.tabular_kernel`'s loop for Dyna on the built-in tabular worlds:
+after each real step it records the transition in the table model and makes ``n_planning``
+planning updates, and it steps worlds that change
 (:class:`~fuzzyrl.envs.tabular.ChangingLayouts`, such as the changing mazes: one table set
 per layout, a step clock, the layout switch deferred while the robot stands on a cell the
-next layout walls off).  It reuses ``fast``'s action selection and outcome draws, and draws from the two
-generators in the order the per-step path does (see :mod:`fuzzyrl.agents.dyna`), so the two
-paths give the same numbers for the same seed (tested).
+next layout walls off).  It reuses ``fast``'s action selection and outcome draws, and draws
+from the two generators in the order the per-step path does (see :mod:`fuzzyrl.agents.dyna`).
 """
 
 from __future__ import annotations
@@ -18,8 +21,13 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.core import types
+from numba.extending import overload
 
+from fuzzyrl.agents.exploration import GREEDY
 from fuzzyrl.agents.fast import (
+    P_GAMMA,
+    Q_LEARNING,
     ST_EP_LEN,
     ST_N_EP,
     ST_PENDING,
@@ -27,8 +35,10 @@ from fuzzyrl.agents.fast import (
     ST_T,
     _draw_outcome,
     _draw_start,
-    _schedule,
+    _learn,
     _select,
+    _unpack,
+    row_max,
 )
 from fuzzyrl.envs.tabular import ChangingLayouts, TabularEnv
 
@@ -78,25 +88,33 @@ def world_arrays(env: TabularEnv) -> WorldArrays:
     )  # fmt: skip
 
 
+def _uniform(src: Any, i: int) -> float:
+    """The ``i``-th planning uniform of a call: ``src.random()`` from a NumPy generator (the
+    agent's own stream), or ``src[i]`` from an array drawn beforehand (a scripted stream)."""
+    return float(src.random()) if isinstance(src, np.random.Generator) else float(src[i])
+
+
+@overload(_uniform, inline="always")
+def _uniform_compiled(src: Any, i: Any) -> Any:
+    # the implementations' parameters must read as this function's, annotations included
+    def from_generator(src: Any, i: Any) -> Any:
+        return src.random()
+
+    def from_array(src: Any, i: Any) -> Any:
+        return src[i]
+
+    return from_generator if isinstance(src, types.NumPyRandomGeneratorType) else from_array
+
+
 @njit(cache=True)
-def _q_update(q: Any, visits: Any, s: int, a: int, r: float, s2: int, term: bool,
-              alpha_kind: int, alpha_params: Any, gamma: float, t: int) -> None:  # fmt: skip
-    """TabularAgent._update_index for Q-learning, the same arithmetic in the same order."""
-    n_sa = visits[s, a] + 1
-    visits[s, a] = n_sa
-    if alpha_kind == 1:
-        alpha = 1.0 / math.pow(n_sa, alpha_params[1])
-    else:
-        alpha = _schedule(alpha_params, t)
-    if term:
-        target = r
-    else:
-        best = q[s2, 0]
-        for j in range(1, q.shape[1]):
-            if q[s2, j] > best:
-                best = q[s2, j]
-        target = r + gamma * best
-    q[s, a] += alpha * (target - q[s, a])
+def observe(q: Any, visits: Any, model_next: Any, model_reward: Any, model_terminal: Any, last_tried: Any,
+            pairs: Any, counters: Any, s: int, a: int, r: float, s2: int, term: bool, p: Any, plan_untried: bool,
+            t: int) -> None:  # fmt: skip
+    """Direct RL and model learning for the real transition ``(s, a, r, s2, term)`` at step
+    ``t``: the Q-learning update of :func:`fuzzyrl.agents.fast._learn` (parameters ``p``,
+    ``fast.P_*``), then :func:`record`."""
+    _learn(Q_LEARNING, GREEDY, q, visits, s, a, r, s2, -1, term, t, p, 0.0, 0.0)
+    record(model_next, model_reward, model_terminal, last_tried, pairs, counters, s, a, r, s2, term, plan_untried)
 
 
 @njit(cache=True)
@@ -127,23 +145,38 @@ def record(model_next: Any, model_reward: Any, model_terminal: Any, last_tried: 
 
 @njit(cache=True)
 def plan(q: Any, visits: Any, model_next: Any, model_reward: Any, model_terminal: Any, last_tried: Any,
-         pairs: Any, counters: Any, n_planning: int, kappa: float, alpha_kind: int, alpha_params: Any,
-         gamma: float, t: int, rng: Any) -> None:  # fmt: skip
-    """``n_planning`` updates on modelled pairs drawn uniformly (one ``rng.random()`` each)."""
+         pairs: Any, counters: Any, n_planning: int, kappa: float, p: Any, t: int, src: Any) -> None:  # fmt: skip
+    """``n_planning`` Q-learning updates (:func:`fuzzyrl.agents.fast._learn`, at step ``t``) on
+    modelled pairs drawn uniformly, one uniform each from ``src`` (a NumPy generator, or an
+    array of ``n_planning`` uniforms), with the reward plus the bonus ``kappa * sqrt(tau)``."""
     n_pairs = counters[CT_PAIRS]
     if n_pairs == 0:
         return
     n_a = q.shape[1]
     now = counters[CT_MODEL_STEPS]
-    for _ in range(n_planning):
-        i = int(rng.random() * n_pairs)
+    for j in range(n_planning):
+        i = int(_uniform(src, j) * n_pairs)
         if i > n_pairs - 1:
             i = n_pairs - 1
-        p = pairs[i]
-        s = p // n_a
-        a = p - s * n_a
+        pair = pairs[i]
+        s = pair // n_a
+        a = pair - s * n_a
         r = model_reward[s, a] + kappa * math.sqrt(float(now - last_tried[s, a]))
-        _q_update(q, visits, s, a, r, model_next[s, a], model_terminal[s, a], alpha_kind, alpha_params, gamma, t)
+        _learn(Q_LEARNING, GREEDY, q, visits, s, a, r, model_next[s, a], -1, model_terminal[s, a], t, p, 0.0, 0.0)
+
+
+@njit(cache=True)
+def update(q: Any, visits: Any, model_next: Any, model_reward: Any, model_terminal: Any, last_tried: Any,
+           pairs: Any, counters: Any, s: int, a: int, r: float, s2: int, term: bool, p: Any, plan_untried: bool,
+           t: int, n_planning: int, kappa: float, src: Any) -> float:  # fmt: skip
+    """One real step of the per-step path (``DynaQ.update``, ``learn`` on any env):
+    :func:`observe`, then :func:`plan` with ``n_planning`` updates; returns the TD error of
+    the real transition (before its update)."""
+    td = (r if term else r + p[P_GAMMA] * row_max(q, s2)) - q[s, a]
+    observe(q, visits, model_next, model_reward, model_terminal, last_tried, pairs, counters, s, a, r, s2, term, p,
+            plan_untried, t)  # fmt: skip
+    plan(q, visits, model_next, model_reward, model_terminal, last_tried, pairs, counters, n_planning, kappa, p, t, src)
+    return td
 
 
 #: Indices of the chunk vector of :func:`run_dyna`: real steps done, episodes ended, planning
@@ -161,7 +194,7 @@ def run_dyna(
     model_next: Any, model_reward: Any, model_terminal: Any, last_tried: Any, pairs: Any, counters: Any,
     n_out: Any, next_state: Any, cum_prob: Any, reward: Any, terminal: Any, init_states: Any, init_cum: Any,
     change_steps: Any, walled: Any, clock: Any,
-    expl: int, expl_params: Any, alpha_kind: int, alpha_params: Any, gamma: float,
+    expl: int, expl_params: Any, params: Any,
     n_planning: int, kappa: float, plan_untried: bool, max_episode_steps: int,
     loop: Any, ep_return: Any, env_rng: Any, agent_rng: Any, out_returns: Any, out_lengths: Any, max_episodes: int,
     chunk: Any, work_limit: int,
@@ -171,11 +204,13 @@ def run_dyna(
     same ``chunk`` (``CH_*``, zeros at the start) until it returns ``True`` (done).  A step's
     planning may be split across calls; the numbers are those of one long call.
     ``loop``/``ep_return`` are the tabular kernel's, ``counters`` the model's (``CT_*``),
-    ``clock`` the world's (``CL_*``); episodes are written to ``out_*`` from ``chunk[CH_EPISODES]``.
+    ``clock`` the world's (``CL_*``), ``params`` the learner's packed parameters (``fast.P_*``);
+    episodes are written to ``out_*`` from ``chunk[CH_EPISODES]``.
 
     Per real step: the choice, the outcome, the Q-learning update and the model's record;
     then its ``n_planning`` updates, after the episode's end is handled (the two touch
     different generators and arrays, so the order is the per-step path's in effect)."""
+    p = _unpack(params)
     s = loop[ST_STATE]
     ep_len = loop[ST_EP_LEN]
     t = loop[ST_T]
@@ -194,8 +229,8 @@ def run_dyna(
         if left > 0:
             k = min(left, work_limit - work)
             if k > 0:
-                plan(q, visits, model_next, model_reward, model_terminal, last_tried, pairs, counters, k, kappa,
-                     alpha_kind, alpha_params, gamma, plan_t, agent_rng)  # fmt: skip
+                plan(q, visits, model_next, model_reward, model_terminal, last_tried, pairs, counters, k, kappa, p,
+                     plan_t, agent_rng)  # fmt: skip
                 left -= k
                 work += k
             if left > 0:
@@ -215,8 +250,8 @@ def run_dyna(
             lay += 1
         ep_len += 1
         trunc = max_episode_steps > 0 and ep_len >= max_episode_steps
-        _q_update(q, visits, s, a, r, s2, term, alpha_kind, alpha_params, gamma, t)
-        record(model_next, model_reward, model_terminal, last_tried, pairs, counters, s, a, r, s2, term, plan_untried)
+        observe(q, visits, model_next, model_reward, model_terminal, last_tried, pairs, counters, s, a, r, s2, term, p,
+                plan_untried, t)  # fmt: skip
         left = n_planning
         plan_t = t
         steps += 1
