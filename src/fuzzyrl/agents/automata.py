@@ -51,6 +51,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import RandomStream, greedy_action
@@ -234,16 +235,39 @@ def _initial_probabilities(p_init: Any, n: int, where: str) -> np.ndarray:
     return p / p.sum()
 
 
-def sample_index(p: Any, rng: RandomStream) -> int:
-    """One ``u = rng.random()``; the first index whose cumulative probability exceeds ``u``."""
-    u = rng.random()
+@njit(cache=True)
+def index_above(p: Any, u: float) -> int:
+    """The first index whose cumulative probability exceeds ``u`` (the last if none does)."""
     acc = 0.0
-    n = len(p)
+    n = p.shape[0]
     for k in range(n - 1):
         acc += p[k]
         if u < acc:
             return k
     return n - 1
+
+
+def sample_index(p: Any, rng: RandomStream) -> int:
+    """One ``u = rng.random()``; :func:`index_above` of ``p`` (a float64 array) and ``u``."""
+    return int(index_above(p, rng.random()))
+
+
+@njit(cache=True)
+def reinforce(p: Any, arm: int, r: float, a: float, b: float) -> None:
+    """Narendra & Thathachar's eq. 4.8 in place: ``p`` after action ``arm`` earned ``r``
+    (success when ``r > SUCCESS_THRESHOLD``), reward parameter ``a``, penalty ``b``."""
+    n = p.shape[0]
+    chosen = p[arm]
+    if r > SUCCESS_THRESHOLD:
+        for j in range(n):
+            p[j] *= 1.0 - a
+        p[arm] = chosen + a * (1.0 - chosen)
+    elif b > 0.0:
+        for j in range(n):
+            p[j] *= 1.0 - b
+        for j in range(n):
+            p[j] += b / (n - 1)
+        p[arm] = (1.0 - b) * chosen
 
 
 @register_agent
@@ -284,21 +308,13 @@ class LinearRewardPenalty(ImmediateReinforcementAgent):
         self._p_init = None if p_init is None else self.p.tolist()
 
     def _choose(self, x: Any) -> int:
-        return sample_index(self.p.tolist(), self.rng)
+        return sample_index(self.p, self.rng)
 
     def _best(self, x: Any) -> int:
         return int(np.argmax(self.p))
 
     def _learn(self, x: Any, a: int, r: float) -> None:
-        p = self.p
-        chosen = float(p[a])
-        if r > SUCCESS_THRESHOLD:
-            p *= 1.0 - self.a
-            p[a] = chosen + self.a * (1.0 - chosen)
-        elif self.b > 0.0:
-            p *= 1.0 - self.b
-            p += self.b / (self.n_actions - 1)
-            p[a] = (1.0 - self.b) * chosen
+        reinforce(self.p, a, r, self.a, self.b)  # the batch's arithmetic too (automata_batch)
         return None
 
     def get_parameters(self) -> dict[str, Any]:

@@ -5,9 +5,10 @@ L_RI, ``b = 0``) per seed on its own stationary
 :class:`~fuzzyrl.envs.bandits.BernoulliBandit`, as ``learn(steps)`` would with that seed: the
 env is reset with the seed's env seed, its step uniforms and the agent's choice uniforms are
 drawn as blocks from the two generators (the same doubles, in the same order, as one
-``random()`` per step), and a Numba kernel runs the pulls with the per-step arithmetic
-(``sample_index`` and eq. 4.8 in the same order), so every run's probability vector, actions
-and rewards equal the per-step run's bit for bit (tested).  Runs are independent: the
+``random()`` per step), and a Numba kernel runs the pulls calling the learner's own compiled
+choice and update (:func:`~fuzzyrl.agents.automata.index_above`,
+:func:`~fuzzyrl.agents.automata.reinforce`: eq. 4.8), so every run's probability vector,
+actions and rewards are the per-step run's.  Runs are independent: the
 kernel spreads them over the cores.
 """
 
@@ -20,7 +21,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from fuzzyrl.agents.automata import SUCCESS_THRESHOLD, LinearRewardPenalty
+from fuzzyrl.agents.automata import LinearRewardPenalty, index_above, reinforce
 from fuzzyrl.envs.bandits import BernoulliBandit
 from fuzzyrl.validation import check_int
 
@@ -41,32 +42,15 @@ class AutomataRuns:
 @numba.njit(cache=True, nogil=True, parallel=True)
 def _runs(p: Any, probs: Any, a: float, b: float, agent_u: Any, env_u: Any, actions: Any,
           rewards: Any) -> None:  # pragma: no cover - compiled
-    n_runs, n = p.shape
+    n_runs = p.shape[0]
     steps = agent_u.shape[1]
     for k in numba.prange(n_runs):
         for t in range(steps):
-            u = agent_u[k, t]  # sample_index
-            acc = 0.0
-            arm = n - 1
-            for j in range(n - 1):
-                acc += p[k, j]
-                if u < acc:
-                    arm = j
-                    break
+            arm = index_above(p[k], agent_u[k, t])
             r = 1.0 if env_u[k, t] < probs[arm] else 0.0  # the first outcome is the success
             actions[k, t] = arm
             rewards[k, t] = r
-            chosen = p[k, arm]
-            if r > SUCCESS_THRESHOLD:
-                for j in range(n):
-                    p[k, j] *= 1.0 - a
-                p[k, arm] = chosen + a * (1.0 - chosen)
-            elif b > 0.0:
-                for j in range(n):
-                    p[k, j] *= 1.0 - b
-                for j in range(n):
-                    p[k, j] += b / (n - 1)
-                p[k, arm] = (1.0 - b) * chosen
+            reinforce(p[k], arm, r, a, b)
 
 
 def automata_batch(probs: Sequence[float], seeds: Sequence[int], steps: int, a: float = 0.05, b: float = 0.05,
