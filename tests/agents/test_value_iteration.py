@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import fuzzyrl  # noqa: F401 - registers the worlds
-from fuzzyrl.agents.value_iteration import greedy_policy, outcome_arrays, value_iteration
+from fuzzyrl.agents.value_iteration import backup, bellman_terms, greedy_policy, outcome_arrays, value_iteration
 from fuzzyrl.envs.grid.cliff import CliffWorld
 from fuzzyrl.envs.grid.maze import MazeWorld
 from fuzzyrl.envs.grid.poole import PooleGridWorld
@@ -131,3 +131,19 @@ def test_greedy_policy_ties_and_shape() -> None:
     assert greedy_policy(q, atol=0.0) == [{1}, {0}]
     with pytest.raises(ConfigError, match="shape"):
         greedy_policy(np.zeros(3))
+
+
+def test_the_backup_of_a_dense_model_is_that_of_its_outcomes() -> None:
+    """The multiple-model learner backs up a dense model ``c[S, A, S]``; value iteration the
+    outcome arrays: one backup, the same numbers (Poole's world written both ways)."""
+    prob, nxt, rew, term = outcome_arrays(PooleGridWorld())
+    exp_r, cont = bellman_terms(prob, rew, term)
+    n_s, n_a, k = prob.shape
+    dense = np.zeros((n_s, n_a, n_s))
+    for s in range(n_s):
+        for a in range(n_a):
+            np.add.at(dense[s, a], nxt[s, a], cont[s, a])
+    v = np.random.default_rng(0).normal(size=n_s)
+    np.testing.assert_allclose(backup(exp_r, dense, None, v, 0.9), backup(exp_r, cont, nxt, v, 0.9), rtol=1e-12)
+    v_star, q_star = value_iteration(PooleGridWorld(), 0.9)
+    np.testing.assert_allclose(backup(exp_r, dense, None, v_star, 0.9), q_star, atol=1e-9)

@@ -62,6 +62,7 @@ from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.tabular import FiniteSpaces, TabularAgent
+from fuzzyrl.agents.value_iteration import backup
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded
 
@@ -368,8 +369,8 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
         safe = np.maximum(n, 1)
         r_opt = self.optimistic_reward if self.optimistic_reward is not None else self.max_reward
         opt = 0.0 if not np.isfinite(r_opt) else r_opt / (1.0 - self.gamma)
-        expected_next = (b.counts @ b.values) / safe
-        q = np.where(n >= self.min_count, b.reward_sum / safe + self.gamma * expected_next, opt)
+        known = backup(b.reward_sum / safe, b.counts / safe[:, :, None], None, b.values, self.gamma)
+        q = np.where(n >= self.min_count, known, opt)
         if self.interpolates:
             use, q_interp = b.interpolated_backup(self.min_count, self.gamma)
             q = np.where(use, q_interp, q)

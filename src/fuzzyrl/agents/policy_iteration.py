@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.agents.value_iteration import outcome_arrays, value_iteration
+from fuzzyrl.agents.value_iteration import backup, bellman_terms, outcome_arrays, value_iteration
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.validation import check_int, check_range
 
@@ -63,7 +63,7 @@ def policy_evaluation(model: Any, policy: Any, gamma: float) -> np.ndarray:
 def q_from_values(model: Any, v: np.ndarray, gamma: float) -> np.ndarray:
     """``Q[S, A] = Σ_k p_k [r_k + γ (1 − terminal_k) V(s'_k)]``: one backup of ``v``."""
     prob, nxt, rew, term = outcome_arrays(model)
-    return np.asarray((prob * (rew + gamma * ~term * v[nxt])).sum(axis=2))
+    return backup(*bellman_terms(prob, rew, term), nxt, v, gamma)
 
 
 def policy_iteration(

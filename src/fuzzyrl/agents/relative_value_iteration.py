@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzyrl.agents.value_iteration import outcome_arrays
+from fuzzyrl.agents.value_iteration import backup, bellman_terms, outcome_arrays
 from fuzzyrl.envs.tabular import TransitionTables
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.validation import check_int, check_range
@@ -69,23 +69,22 @@ def relative_value_iteration(
     tau = check_range("aperiodicity", aperiodicity, 0.0, 1.0, low_inclusive=False, where=where)
     tol = check_range("theta", theta, 0.0, None, low_inclusive=False, where=where)
     n_iter = check_int("max_iterations", max_iterations, 1, where=where)
-    exp_r = (prob * rew).sum(axis=2)
-    cont = prob * ~term
+    exp_r, cont = bellman_terms(prob, rew, term)
     ends = (prob * term).sum(axis=2)  # [S, A] mass that restarts
     start = _start_distribution(model, n_s) if ends.any() else np.zeros(n_s)
 
-    def backup(h: np.ndarray) -> np.ndarray:
-        return np.asarray(exp_r + (cont * h[nxt]).sum(axis=2) + ends * (start @ h))
+    def restarting_backup(h: np.ndarray) -> np.ndarray:
+        return backup(exp_r, cont, nxt, h, 1.0) + ends * (start @ h)
 
     h = np.zeros(n_s)
     span = np.inf
     for _ in range(n_iter):
-        diff = backup(h).max(axis=1) - h
+        diff = restarting_backup(h).max(axis=1) - h
         low, high = float(diff.min()), float(diff.max())
         span = high - low
         if span < tol:
             gain = 0.5 * (low + high)
-            return gain, h - h[ref], backup(h - h[ref]) - gain
+            return gain, h - h[ref], restarting_backup(h - h[ref]) - gain
         h = h + tau * diff
         h = h - h[ref]
     raise ConfigError(

@@ -75,6 +75,21 @@ def outcome_arrays(model: Any) -> OutcomeArrays:
     )
 
 
+def bellman_terms(prob: np.ndarray, rew: np.ndarray, term: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(r̄[S, A], c[S, A, K])`` of outcome arrays: the expected reward and the probability
+    mass of each outcome that bootstraps (outcomes that end the episode do not)."""
+    return (prob * rew).sum(axis=2), prob * ~term
+
+
+def backup(exp_r: np.ndarray, cont: np.ndarray, nxt: np.ndarray | None, v: np.ndarray, gamma: float) -> np.ndarray:
+    """One Bellman backup of the values ``v``: ``Q[S, A] = r̄ + γ Σ_k c_k v(s'_k)`` with the
+    outcomes' next states ``nxt[S, A, K]``, or, ``nxt=None``, ``c[S, A, S]`` over every next
+    state (a dense model).  The one backup of value iteration, policy iteration's
+    improvement step, relative value iteration (``γ = 1``) and the multiple-model learner."""
+    ahead = cont @ v if nxt is None else (cont * v[nxt]).sum(axis=2)
+    return np.asarray(exp_r + gamma * ahead)
+
+
 def value_iteration(
     model: Any, gamma: float, theta: float = 1e-10, max_iterations: int = 100_000
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -91,17 +106,15 @@ def value_iteration(
     tol = check_range("theta", theta, 0.0, None, low_inclusive=False, where="value_iteration")
     n_iter = check_int("max_iterations", max_iterations, 1, where="value_iteration")
     prob, nxt, rew, term = outcome_arrays(model)
-    exp_r = (prob * rew).sum(axis=2)
-    cont = prob * ~term  # probability mass that bootstraps
+    exp_r, cont = bellman_terms(prob, rew, term)
     v = np.zeros(prob.shape[0])
     delta = np.inf
     for _ in range(n_iter):
-        q = exp_r + g * (cont * v[nxt]).sum(axis=2)
-        v_new = q.max(axis=1)
+        v_new = backup(exp_r, cont, nxt, v, g).max(axis=1)
         delta = float(np.max(np.abs(v_new - v)))
         v = v_new
         if delta < tol:
-            q = exp_r + g * (cont * v[nxt]).sum(axis=2)
+            q = backup(exp_r, cont, nxt, v, g)
             return q.max(axis=1), q  # one more backup, so that V = max_a Q exactly
     raise ConfigError(
         f"value_iteration: not converged after max_iterations={n_iter} sweeps (last change "
