@@ -264,3 +264,21 @@ def test_boltzmann_choice_grows_uniform_as_values_shrink() -> None:
     p_big, p_small = rule.probabilities(row, 0), rule.probabilities(0.01 * row, 0)
     assert p_big.max() > 0.8
     assert p_small.max() - p_small.min() < 0.02
+
+
+def test_the_compiled_functions_run_as_plain_python_with_the_same_numbers() -> None:
+    """Under ``NUMBA_DISABLE_JIT=1`` (debugging) the one implementation runs as Python: the
+    update()-driven Dyna-Q+ and L_RP runs give the pinned numbers."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).parent
+    code = ("import golden_runs as g\n"
+            "for name in ('dyna_update', 'automaton_update'):\n"
+            "    g.assert_golden(name, g.RUNS[name]())\n")  # fmt: skip
+    path = os.pathsep.join([str(here), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": path}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
