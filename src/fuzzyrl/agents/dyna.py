@@ -8,8 +8,8 @@ stored in the model are randomly selected and passed as input to the learning al
 
 After each real transition ``(s, a, r, s', terminated)``:
 
-1. direct RL: the Q-learning update of :class:`~fuzzyrl.agents.tabular.TabularAgent`
-   (its step size, visit counts and bootstrap);
+1. direct RL: the tabular learners' Q-learning update (the step size, visit counts and
+   ``max`` bootstrap of :func:`fuzzyrl.agents.fast._learn`);
 2. model learning: ``Model(s, a) ← (s', r, terminated)`` — a deterministic table, the last
    outcome seen wins (so a world that changes overwrites it when the pair is tried again);
    ``last_tried(s, a) ← k``, ``k`` the number of real transitions recorded so far;
@@ -37,10 +37,14 @@ generator.  Planning updates count in ``visits`` (``n(s, a)`` of a ``"1/n"`` ste
 every update of the pair, real or planned) and use the step counter of the real step they
 follow for scheduled step sizes.
 
-``learn()`` takes the compiled loop of :mod:`fuzzyrl.agents.dyna_fast` on the built-in
-tabular worlds, and on worlds whose tables change with their step clock (the changing mazes:
-any world with the :class:`~fuzzyrl.envs.tabular.ChangingLayouts` attributes), with the
-same numbers as the per-step path.
+The arithmetic of steps 1–3 is written once, compiled, in :mod:`fuzzyrl.agents.dyna_fast`:
+``update()`` and ``learn()`` on any env call it from Python after each real step, and
+``learn()`` on the built-in tabular worlds, and on worlds whose tables change with their
+step clock (the changing mazes: any world with the
+:class:`~fuzzyrl.envs.tabular.ChangingLayouts` attributes), runs the whole loop compiled,
+with the same numbers.  So a subclass cannot replace the bootstrap (refused), and the step
+size is a float, a built-in schedule or ``"1/n"``; a subclass that overrides
+``_update_index`` runs per step with its own update.
 Save files hold the model, ``last_tried`` and the planning list.
 """
 
@@ -220,8 +224,8 @@ def _compiled_update_refusal(agent: DynaQ) -> str | None:
     """Why the compiled update of :mod:`fuzzyrl.agents.dyna_fast` cannot make ``agent``'s
     updates (``None``: it can): it is Q-learning's, with a built-in step size."""
     if _defined_in(type(agent), "_bootstrap") is not QLearning:
-        return ("overrides _bootstrap, but Dyna's updates are the compiled Q-learning update "
-                "(fuzzyrl.agents.dyna_fast); override _update_index to change the whole step")  # fmt: skip
+        return ("overrides _bootstrap, but Dyna's updates are its compiled Q-learning update "
+                "(max over the next actions); override _update_index to change the whole step")  # fmt: skip
     alpha = agent.alpha
     scheduled = type(alpha) is ConstantStepSize and type(alpha.schedule) in (Constant, Linear, Exponential)
     if not (scheduled or type(alpha) is VisitCountStepSize):
