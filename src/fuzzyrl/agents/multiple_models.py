@@ -63,6 +63,7 @@ from fuzzyrl.agents.tabular import FiniteSpaces, TabularAgent
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.persistence.learners import Persistent
 from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.planning.value_iteration import backup
 from fuzzyrl.training.interaction import InteractiveAgent
 
 MAX_EVENTS = 10_000_000  # the longest event list a save file may hold
@@ -368,8 +369,8 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
         safe = np.maximum(n, 1)
         r_opt = self.optimistic_reward if self.optimistic_reward is not None else self.max_reward
         opt = 0.0 if not np.isfinite(r_opt) else r_opt / (1.0 - self.gamma)
-        expected_next = (b.counts @ b.values) / safe
-        q = np.where(n >= self.min_count, b.reward_sum / safe + self.gamma * expected_next, opt)
+        known = backup(b.reward_sum / safe, b.counts / safe[:, :, None], None, b.values, self.gamma)
+        q = np.where(n >= self.min_count, known, opt)
         if self.interpolates:
             use, q_interp = b.interpolated_backup(self.min_count, self.gamma)
             q = np.where(use, q_interp, q)
