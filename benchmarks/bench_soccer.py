@@ -1,11 +1,10 @@
 """Simple Soccer: ticks per second of one match, a batch of matches and the Gymnasium env.
 
-(a) one headless scripted match in the compiled kernel (``CompiledMatch.run``), one core;
+(a) one headless scripted match in the compiled kernel (``SoccerGame.run``), one core;
 (b) a batch of matches over seeds in one compiled call (``simulate_batch``), on one thread and
     on all cores (aggregate and per core);
 (c) the Gymnasium env (``SimpleSoccerEnv``, compiled engine): game ticks per second between the
     decisions of red's four field players, the agent answering with the default's choice;
-(d) for scale, the readable Python match (``SoccerGame``) and the env on it.
 
 The book's own C++ (chapter 4, g++ -O2, headless) runs about 330,000 ticks/s on one core of
 this machine (measured once with Buckland's published source); the targets are (a) ≥ 150,000, (b) ≥ 330,000 per core, (c) ≥
@@ -33,7 +32,7 @@ import numba
 import numpy as np
 from common import Table, load, print_tables, ratio_range, verdict
 
-from fuzzyrl.envs.soccer import CompiledMatch, SimpleSoccerEnv, SoccerGame, simulate_batch
+from fuzzyrl.envs.soccer import SimpleSoccerEnv, SoccerGame, simulate_batch
 from fuzzyrl.envs.soccer.codes import STALL_TICKS
 from fuzzyrl.envs.soccer.decision import default_four_action
 from fuzzyrl.envs.soccer.soak import soak
@@ -54,7 +53,7 @@ def timed(fn: Callable[[], int], repeats: int) -> tuple[float, float]:
 
 
 def one_match(ticks: int) -> Callable[[], int]:
-    m = CompiledMatch(np.random.default_rng(0))
+    m = SoccerGame(np.random.default_rng(0))
     m.run(2_000)  # compiled and warm
 
     def go() -> int:
@@ -93,23 +92,12 @@ def env_rate(engine: str, ticks: int) -> Callable[[], int]:
     return go
 
 
-def python_match(ticks: int) -> Callable[[], int]:
-    g = SoccerGame(np.random.default_rng(0))
-    g.run(200)
-
-    def go() -> int:
-        g.run(ticks)
-        return ticks
-
-    return go
-
-
 TARGETS = {"one match (compiled)": 150_000, "batch, 1 thread": CPP_TICKS_PER_SECOND,
            "batch, all threads": CPP_TICKS_PER_SECOND, "env between decisions (compiled)": 100_000}  # fmt: skip
 
 
 def rows_of(ticks: int) -> dict[str, tuple[Callable[[], int], int]]:
-    """Each row's measured function and its number of runs (0: every run; the Python reference: one)."""
+    """Each row's measured function and its number of runs (0: every run)."""
     cores = os.cpu_count() or 1
     n = 2 * cores
     return {
@@ -117,8 +105,6 @@ def rows_of(ticks: int) -> dict[str, tuple[Callable[[], int], int]]:
         "batch, 1 thread": (batch(ticks // n, n, 1), 0),
         "batch, all threads": (batch(ticks // n, n, cores), 0),
         "env between decisions (compiled)": (env_rate("compiled", ticks // 4), 0),
-        "one match (Python reference)": (python_match(ticks // 50), 1),
-        "env between decisions (Python reference)": (env_rate("python", ticks // 100), 1),
     }
 
 

@@ -118,6 +118,6 @@ def test_the_cli_and_the_reproductions_registry_do_not_compile_the_soccer_engine
 
     code = ("import sys, fuzzyrl.cli, fuzzyrl.reproductions, fuzzyrl.envs.soccer as s; "
             "fuzzyrl.cli.build_parser(); assert s.SoccerParams; "
-            "print(sorted(m for m in sys.modules if m.endswith(('compiled_fsm', 'soccer.compiled', 'soccer.env'))))")
+            "print(sorted(m for m in sys.modules if m.endswith(('compiled.fsm', 'soccer.game', 'soccer.env'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

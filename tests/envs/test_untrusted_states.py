@@ -37,7 +37,7 @@ from fuzzyrl.envs.plant import SwitchingPlant
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking, RobotGoalSeekingDiscrete
 from fuzzyrl.envs.robot.obstacle_avoidance import RobotObstacleAvoidance
 from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
-from fuzzyrl.envs.soccer.compiled import CompiledMatch
+from fuzzyrl.envs.soccer.game import CompiledMatch
 from fuzzyrl.envs.soccer.env import SimpleSoccerEnv, make_handlers
 from fuzzyrl.envs.soccer.game import SoccerGame
 from fuzzyrl.errors import SaveFileError

@@ -284,7 +284,7 @@ def match_schema(params: Any, tick_start: bool = True) -> Record:
     speeds are at most one pitch width a tick, headings are unit vectors; counters are
     non-negative.  With ``tick_start``: the state at the start of the tick that a pending
     decision replays (the same schema, no decision pending, and its generator)."""
-    from fuzzyrl.envs.soccer import compiled_layout as lay
+    from fuzzyrl.envs.soccer.compiled import layout as lay
     from fuzzyrl.envs.soccer.geometry import Pitch
 
     c = _soccer_codes()

@@ -109,10 +109,10 @@ class ScriptedMatch:
 
     def __init__(self, policy: dp.TablePolicy | None, seed: int, semantics: str = "fuzzyrl",
                  players: tuple[int, ...] = (1, 2, 3, 4)) -> None:  # fmt: skip
-        from fuzzyrl.envs.soccer.compiled import CompiledMatch  # here: importing the engine compiles it
+        from fuzzyrl.envs.soccer.game import SoccerGame  # here: importing the engine compiles it
 
         handlers: list[Any] = [policy if i in players else None for i in range(5)] + [None] * 5
-        self.game = CompiledMatch(np.random.default_rng(seed), SoccerParams(act_semantics=semantics), handlers)
+        self.game = SoccerGame(np.random.default_rng(seed), SoccerParams(act_semantics=semantics), handlers)
         self.scorers: list[int] = []
 
     @property

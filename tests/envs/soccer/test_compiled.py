@@ -1,5 +1,6 @@
-"""The compiled match against the readable Python match, tick by tick, and its public faces
-(``simulate``, ``simulate_batch``, the PCG64 generator inside the kernel)."""
+"""The match's public faces: saved states, Python policies, ``simulate``, ``simulate_batch``,
+the PCG64 generator inside the kernel and the cache of the compiled kernels (the numbers of
+the match itself: ``test_golden.py``)."""
 
 from __future__ import annotations
 
@@ -10,28 +11,19 @@ from hypothesis import strategies as st
 
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer import simulate, simulate_batch
-from fuzzyrl.envs.soccer.compiled import CompiledMatch
-from fuzzyrl.envs.soccer.compiled_layout import next_double, rng_words, store_rng_words
+from fuzzyrl.envs.soccer.compiled.layout import next_double, rng_words, store_rng_words
 from fuzzyrl.envs.soccer.game import SoccerGame
 from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.errors import ConfigError
 
 T4 = np.random.default_rng(7).integers(0, 4, 128)
 T128 = np.random.default_rng(8).integers(0, 128, 128)
-HANDLERS = {
-    "default": None,
-    "random": dp.random_policy,
-    "scripted_eps": dp.scripted_with_exploration(0.2),
-    "table4_eps": dp.table_policy(T4, epsilon=0.1, actions=4),
-    "table128_eps": dp.table_policy(T128, epsilon=0.1),
-}
-SEEDS = {"default": 1, "random": 2, "scripted_eps": 3, "table4_eps": 4, "table128_eps": 5}
 PARAMS = {"book": SoccerParams(), "first_version": SoccerParams.first_version(),
           "book_thesis_act": SoccerParams(act_semantics="thesis"),
           "first_version_thesis_act": SoccerParams.first_version(act_semantics="thesis")}  # fmt: skip
 
 
-def _same(a: SoccerGame, b: CompiledMatch) -> list[str]:
+def _same(a: SoccerGame, b: SoccerGame) -> list[str]:
     sa, sb = a.get_state(), b.get_state()
     bad = [k for k in sa if sa[k] != sb[k]]
     if a.rng.bit_generator.state != b.rng.bit_generator.state:
@@ -39,53 +31,39 @@ def _same(a: SoccerGame, b: CompiledMatch) -> list[str]:
     return bad
 
 
-@pytest.mark.parametrize("params", list(PARAMS.values()), ids=list(PARAMS))
-@pytest.mark.parametrize("red", list(HANDLERS))
-def test_compiled_match_equals_the_python_match_tick_by_tick(red: str, params: SoccerParams) -> None:
-    handlers = [HANDLERS[red]] * 5 + [None] * 5
-    seed = SEEDS[red]
-    a = SoccerGame(np.random.default_rng(seed), params, handlers)
-    b = CompiledMatch(np.random.default_rng(seed), params, handlers)
-    assert _same(a, b) == []
-    for t in range(1_500):
-        ra, rb = a.tick(), b.tick()
-        bad = _same(a, b)
-        assert ra == rb and not bad, f"tick {t}: {bad}"
-    assert a.counts() == b.counts()
-
-
 @pytest.mark.parametrize("semantics", dp.ACT_SEMANTICS)
-def test_a_long_match_stays_the_same_and_states_move_between_engines(semantics: str) -> None:
+def test_a_saved_state_continues_the_same_match(semantics: str) -> None:
     params = SoccerParams(act_semantics=semantics)
     a = SoccerGame(np.random.default_rng(11), params, handlers=[dp.random_policy] * 5 + [None] * 5)
-    b = CompiledMatch(np.random.default_rng(11), params, handlers=[dp.random_policy] * 5 + [None] * 5)
     a.run(6_000)
-    b.run(6_000)
-    assert _same(a, b) == [] and sum(a.score) > 0
-    # a state of one engine continues the same in the other
-    c = CompiledMatch(np.random.default_rng(0), params, handlers=a.handlers)
+    assert sum(a.score) > 0
+    c = SoccerGame(np.random.default_rng(0), params, handlers=a.handlers)
     c.set_state(a.get_state())
     c.rng.bit_generator.state = a.rng.bit_generator.state
+    assert _same(a, c) == []
     a.run(500)
     c.run(500)
     assert _same(a, c) == []
 
 
-@pytest.mark.parametrize("semantics", dp.ACT_SEMANTICS)
-def test_external_decisions_pause_both_engines_alike(semantics: str) -> None:
-    handlers = [None, "external", None, "external", None] + [None] * 5
-    params = SoccerParams(act_semantics=semantics)
-    a = SoccerGame(np.random.default_rng(3), params, handlers=handlers)
-    b = CompiledMatch(np.random.default_rng(3), params, handlers=handlers)
-    rng = np.random.default_rng(0)
-    for _ in range(200):
-        na, sa = a.run_until(5_000)
-        nb, sb = b.run_until(5_000)
-        assert (na, sa) == (nb, sb) and a.first_decision() == b.first_decision()
-        while a.first_decision() is not None:
-            mask = int(rng.integers(128))
-            assert a.decide(mask) == b.decide(mask)
-        assert _same(a, b) == []
+@pytest.mark.parametrize("params", list(PARAMS.values()), ids=list(PARAMS))
+def test_a_python_policy_plays_the_match_its_table_plays_in_the_kernel(params: SoccerParams) -> None:
+    """A Python callable is answered from Python (the tick paused and replayed with its answer);
+    a deterministic one gives the match of the same table run inside the compiled tick."""
+    calls: list[int] = []
+
+    def policy(state: int, game: SoccerGame, player: int) -> int:
+        calls.append(state)
+        assert game.first_decision() == (player, game.pending[0][1], state)  # sensed when its message came
+        return int(T128[state])
+
+    a = SoccerGame(np.random.default_rng(5), params, [policy] * 5 + [None] * 5)
+    b = SoccerGame(np.random.default_rng(5), params, [dp.table_policy(T128)] * 5 + [None] * 5)
+    for t in range(30):
+        assert a.run_until(100) == b.run_until(100), t
+        assert _same(a, b) == [], t
+    assert a.counts() == b.counts() and len(calls) >= 5
+    assert a.first_decision() is None  # its decisions never wait for the caller
 
 
 @settings(max_examples=30, deadline=None)
@@ -122,25 +100,29 @@ def test_simulate_batch_is_simulate_per_seed() -> None:
     assert batch == [simulate(8_000, seed=s, home="random") for s in seeds]
 
 
-def test_policies_the_kernel_cannot_run_are_refused() -> None:
-    with pytest.raises(ConfigError, match="compiled match"):
-        CompiledMatch(np.random.default_rng(0), handlers=[lambda s, g, i: 0] * 10)
+def test_handlers_that_are_no_policy_are_refused() -> None:
+    with pytest.raises(ConfigError, match="handler 42 of player 1"):
+        SoccerGame(np.random.default_rng(0), handlers=[42] * 10)
+    with pytest.raises(ConfigError, match="batch"):
+        simulate_batch(10, [0], home=lambda s, g, i: 0)
 
 
 def test_a_cache_compiled_from_other_sources_is_dropped(tmp_path, monkeypatch) -> None:
     from fuzzyrl.envs.soccer import numba_cache
 
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.delenv("NUMBA_DISABLE_JIT", raising=False)
+    (tmp_path / "compiled").mkdir()
     for name in numba_cache.KERNEL_SOURCES:
         (tmp_path / name).write_text(f"# {name}\n")
-    cache = tmp_path / "__pycache__"
+    cache = tmp_path / numba_cache.CACHE
     cache.mkdir()
     (cache / "kernels.f-1.py311.nbi").write_text("old")
     assert numba_cache.drop_stale_cache(tmp_path)  # no stamp yet: dropped
     assert not list(cache.glob("*.nbi"))
     (cache / "kernels.f-1.py311.nbi").write_text("new")
     assert not numba_cache.drop_stale_cache(tmp_path)  # same sources: kept
-    (tmp_path / "physics.py").write_text("# changed\n")
+    (tmp_path / "compiled" / "physics.py").write_text("# changed\n")
     assert numba_cache.drop_stale_cache(tmp_path) and not list(cache.glob("*.nbi"))
 
 
@@ -148,9 +130,9 @@ def test_a_cache_compiled_from_other_sources_is_dropped(tmp_path, monkeypatch) -
 def test_matches_split_into_short_compiled_calls_give_the_same_counts(monkeypatch, per_call: int) -> None:
     """A compiled call plays at most TICKS_PER_CALL ticks per match (so Ctrl-C is handled within a
     second); the counts are those of one long call."""
-    from fuzzyrl.envs.soccer import compiled
+    from fuzzyrl.envs.soccer import game
 
     ticks = 3_000 if per_call == 1 else 12_000
     whole = simulate(ticks, seed=4), simulate_batch(ticks, [1, 2], home="random")
-    monkeypatch.setattr(compiled, "TICKS_PER_CALL", per_call)
+    monkeypatch.setattr(game, "TICKS_PER_CALL", per_call)
     assert (simulate(ticks, seed=4), simulate_batch(ticks, [1, 2], home="random")) == whole

@@ -12,7 +12,6 @@ import pytest
 
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer.codes import STALL_TICKS
-from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import SoccerGame
 from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.envs.soccer.soak import soak, soak_policies
@@ -30,7 +29,7 @@ CHASERS = [("freeze_three_chasers_table4_seed3000.json", "table4"),
            ("freeze_three_chasers_eps_table4_seed4003.json", "greedy_eps0.1")]  # fmt: skip
 
 
-def _first_kick(match: SoccerGame | CompiledMatch, limit: int) -> int:
+def _first_kick(match: SoccerGame, limit: int) -> int:
     k0 = int(match.kicks.sum())
     for t in range(1, limit + 1):
         match.tick()
@@ -39,7 +38,7 @@ def _first_kick(match: SoccerGame | CompiledMatch, limit: int) -> int:
     return -1
 
 
-@pytest.mark.parametrize("engine", [SoccerGame, CompiledMatch])
+@pytest.mark.parametrize("engine", [SoccerGame])
 @pytest.mark.parametrize("fixture, handler", FROZEN)
 def test_the_saved_freezes_come_loose(engine: type, fixture: str, handler: dp.TablePolicy | None) -> None:
     state = json.loads((FIXTURES / fixture).read_text())
@@ -56,7 +55,7 @@ def test_the_saved_freezes_come_loose(engine: type, fixture: str, handler: dp.Ta
     assert _first_kick(stuck, 3 * STALL_TICKS) == -1
 
 
-@pytest.mark.parametrize("engine", [SoccerGame, CompiledMatch])
+@pytest.mark.parametrize("engine", [SoccerGame])
 @pytest.mark.parametrize("fixture, policy", CHASERS)
 def test_chasers_holding_each_other_off_come_loose(engine: type, fixture: str, policy: str) -> None:
     state = json.loads((FIXTURES / fixture).read_text())
@@ -65,13 +64,14 @@ def test_chasers_holding_each_other_off_come_loose(engine: type, fixture: str, p
     match.set_state(state)
     assert match.rest_ticks >= match.params.loose_ball_ticks  # loose already: control gone, keepers not counted
     assert 0 < _first_kick(match, 60) <= 60
-    if engine is SoccerGame:  # the cause, separation: restart the rest count and it holds them off a second
-        match.set_state(state)  # again (from these states they come loose after 82 and 193 ticks without the rule)
-        match.rest_ticks = 0
-        assert _first_kick(match, 58) == -1
+    # the cause, separation: restart the rest count and it holds them off a second again (from these
+    # states they come loose after 82 and 193 ticks without the rule)
+    match.set_state(state)
+    match.rest_ticks = 0
+    assert _first_kick(match, 58) == -1
 
 
-@pytest.mark.parametrize("engine", [SoccerGame, CompiledMatch])
+@pytest.mark.parametrize("engine", [SoccerGame])
 def test_a_ball_nobody_goes_for_comes_loose_before_a_stall(engine: type) -> None:
     """The book's own freeze, found by the soak (learned 128-action table, ε 0.1, seed 10013, tick
     37,361): a long kick rolls to the corner beside blue's goal, outside the keeper's intercept
@@ -94,21 +94,21 @@ def test_the_loose_ball_rule_clears_control_and_lets_field_players_chase() -> No
     state = json.loads((FIXTURES / "freeze_learner4_seed3.json").read_text())
     g = SoccerGame(np.random.default_rng(1))
     g.set_state(state)
-    assert g.controlling == [-1, 9]  # blue "in control" through player 9, 150 px from the ball
+    assert g.controlling.tolist() == [-1, 9]  # blue "in control" through player 9, 150 px from the ball
     n = g.params.loose_ball_ticks
     for _ in range(n - 1):
         g.tick()
     assert g.controlling[1] == 9 and g.loose_balls == 0
     g.tick()
-    assert g.loose_balls == 1 and g.controlling == [-1, -1] and g.rest_ticks == n
-    assert g.closest == [1, 8]  # field players: red's 1 and blue's 8, who is next to the ball
+    assert g.loose_balls == 1 and g.controlling.tolist() == [-1, -1] and g.rest_ticks == n
+    assert g.closest.tolist() == [1, 8]  # field players: red's 1 and blue's 8, who is next to the ball
 
 
 @pytest.mark.parametrize("home", ["default", "random"])
 def test_watchdog_a_kick_at_least_every_600_ticks(home: str) -> None:
     """Open play never goes 600 ticks without a kick, goals keep coming, nobody leaves the pitch."""
     h = None if home == "default" else dp.random_policy
-    m = CompiledMatch(np.random.default_rng(2024), handlers=[h] * 5 + [None] * 5)
+    m = SoccerGame(np.random.default_rng(2024), handlers=[h] * 5 + [None] * 5)
     pt = m.pitch
     for _ in range(40):
         m.run(5_000)

@@ -7,6 +7,7 @@ import numpy as np
 from fuzzyrl.envs.soccer import codes
 from fuzzyrl.envs.soccer import decision as dp
 from fuzzyrl.envs.soccer import game as sg
+from fuzzyrl.envs.soccer.compiled import fsm
 from fuzzyrl.envs.soccer.game import SoccerGame
 
 
@@ -58,7 +59,7 @@ def test_goal_sends_everyone_home_with_defending_regions() -> None:
     g.pos[2] = (600.0, 80.0)  # away from home: the kick-off waits for him
     g.ball[:] = (21.0, 200.0)
     g.ball_vel[:] = (-3.0, 0.0)
-    assert g.tick() == sg.BLUE and g.score == [0, 1]
+    assert g.tick() == sg.BLUE and g.score.tolist() == [0, 1]
     assert not g.game_on and g.team_state.tolist() == [sg.PREPARE_FOR_KICK_OFF] * 2
     assert tuple(g.ball) == g.pitch.center
     assert g.home.tolist() == [16, 9, 11, 12, 14, 1, 6, 8, 3, 5]
@@ -288,5 +289,5 @@ def test_dribble_leaves_a_ball_the_keeper_holds() -> None:
     g.ball[:] = g.pos[1] + (4.0, 0.0)
     g.keeper_has_ball = True
     g.change_state(1, sg.DRIBBLE)
-    g._dribble(1)
+    fsm.dribble(g.S, 1)  # the Dribble state's step
     assert g.state[1] == sg.CHASE_BALL and not g.ball_vel.any()

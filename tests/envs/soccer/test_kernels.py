@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fuzzyrl.envs.soccer import kernels as kn
+from fuzzyrl.envs.soccer.compiled import tactics as kn
 from fuzzyrl.envs.soccer.geometry import Pitch, future_ball_position, pass_safe_from_opponent, time_to_cover_distance
 from fuzzyrl.envs.soccer.params import SoccerParams
 

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fuzzyrl.envs.soccer import physics as ph
+from fuzzyrl.envs.soccer.compiled import physics as ph
 from fuzzyrl.envs.soccer.geometry import (
     Pitch,
     future_ball_position,

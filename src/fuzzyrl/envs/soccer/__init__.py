@@ -1,8 +1,8 @@
 """Simple Soccer (Buckland 2005, ch. 4; Costello 2007 §4) with its scripted teams,
 explicit decision points, a Gymnasium env for an RL player and a PettingZoo parallel env.
 
-``SoccerGame`` is the match (the readable Python reference) and ``CompiledMatch`` the same
-match in one compiled kernel; ``simulate(ticks, seed, home, away)`` plays one headless
+``SoccerGame`` is the match (a readable face over the compiled engine of :mod:`.compiled`;
+``CompiledMatch`` is its former name); ``simulate(ticks, seed, home, away)`` plays one headless
 match and returns its counts (``simulate_batch`` several seeds at once); ``decision`` holds
 the RL player's state/action encoding and the scripted, random and table policies;
 ``SimpleSoccerEnv`` (``fuzzyrl/SimpleSoccer-v0``) and ``parallel_env()`` are the Gymnasium
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:  # the names below are imported on first use (PEP 562): the engine compiles
     # a few dozen kernels when its module is first imported, which `fuzzyrl --help` or a
     # reproduction without soccer should not pay
-    from fuzzyrl.envs.soccer.compiled import CompiledMatch, simulate, simulate_batch
+    from fuzzyrl.envs.soccer.compiled.match import simulate, simulate_batch
     from fuzzyrl.envs.soccer.decision import (
         DEFAULT_ACTIONS,
         TablePolicy,
@@ -27,15 +27,15 @@ if TYPE_CHECKING:  # the names below are imported on first use (PEP 562): the en
         table_policy,
     )
     from fuzzyrl.envs.soccer.env import SimpleSoccerEnv
-    from fuzzyrl.envs.soccer.game import EXTERNAL, SoccerGame
+    from fuzzyrl.envs.soccer.game import EXTERNAL, CompiledMatch, SoccerGame
     from fuzzyrl.envs.soccer.params import SoccerParams
 
 _WHERE = {
-    **dict.fromkeys(("CompiledMatch", "simulate", "simulate_batch"), "compiled"),
+    **dict.fromkeys(("simulate", "simulate_batch"), "compiled.match"),
     **dict.fromkeys(("DEFAULT_ACTIONS", "TablePolicy", "default_policy", "random_policy", "scripted_with_exploration",
                      "table_policy"), "decision"),
     "SimpleSoccerEnv": "env",
-    **dict.fromkeys(("EXTERNAL", "SoccerGame"), "game"),
+    **dict.fromkeys(("EXTERNAL", "CompiledMatch", "SoccerGame"), "game"),
     "SoccerParams": "params",
 }
 

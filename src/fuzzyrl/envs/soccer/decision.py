@@ -61,15 +61,12 @@ its own branch.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from fuzzyrl.envs.soccer.params import ACT_SEMANTICS
 from fuzzyrl.errors import ConfigError
-
-if TYPE_CHECKING:
-    from fuzzyrl.envs.soccer.game import SoccerGame
 
 N_STATES = 128
 N_ACTIONS = 128
@@ -85,8 +82,9 @@ ACTION_NAMES = ("switch_receive_ball", "steer_to_support_spot", "switch_support_
 FOUR_ACTION_MASKS = (A_RECEIVE | A_GO_RECEIVE, A_STEER_SPOT | A_SUPPORT, A_WAIT, A_WAIT | A_FIND_SUPPORT | A_PASS)
 FOUR_ACTION_NAMES = ("receive", "support", "wait", "accept_pass_request")
 
-# A policy maps (state, game, player) to a 7-bit action mask.
-Policy = Callable[[int, "SoccerGame", int], int]
+# A policy maps (state, game, player) to a 7-bit action mask; ``game`` is the match
+# (:class:`~fuzzyrl.envs.soccer.game.SoccerGame`, which imports this module: typed Any here).
+Policy = Callable[[int, Any, int], int]
 
 
 def encode_state(bits: tuple[bool, bool, bool, bool, bool, bool, bool]) -> int:
@@ -191,7 +189,7 @@ class TablePolicy:
             return a if self.actions == N_ACTIONS else four_action_mask(a, state)
         return SCRIPTED if self.masks is None else int(self.masks[state])
 
-    def __call__(self, state: int, game: SoccerGame, player: int) -> int:
+    def __call__(self, state: int, game: Any, player: int) -> int:
         """As a plain policy: the mask (the scripted handler's as :data:`DEFAULT_ACTIONS`)."""
         mask = self.choose(state, game.rng)
         return int(DEFAULT_ACTIONS[state]) if mask == SCRIPTED else mask

@@ -10,7 +10,6 @@ from gymnasium import spaces
 
 from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.soccer import decision as dp
-from fuzzyrl.envs.soccer.compiled import CompiledMatch
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
@@ -19,8 +18,8 @@ from fuzzyrl.envs.window import WindowedEnv
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.validation import check_choice
 
-ENGINES = ("compiled", "python")
-Match = SoccerGame | CompiledMatch
+ENGINES = ("compiled", "python")  # one engine: "python" (the former reference) names the same match
+Match = SoccerGame
 DECISION_WAIT_LIMIT = 100  # × max_episode_ticks: how long to wait for the learners' next decision
 
 
@@ -47,15 +46,15 @@ def make_handlers(external: list[int], opponent: Handler, team: int) -> list[Han
 
 
 def new_match(engine: str, rng: np.random.Generator, params: SoccerParams, handlers: list[Handler]) -> Match:
-    """A :class:`.CompiledMatch` or a :class:`.SoccerGame` (the readable reference)."""
-    return CompiledMatch(rng, params, handlers) if engine == "compiled" else SoccerGame(rng, params, handlers)
+    """The match (:class:`.SoccerGame`; both ``engine`` names give the same one)."""
+    return SoccerGame(rng, params, handlers)
 
 
 def check_engine(engine: str, opponent: Handler, where: str) -> None:
     check_choice("engine", engine, ENGINES, where=where)
-    if engine == "compiled" and opponent is not None and not isinstance(opponent, dp.TablePolicy):
-        raise ConfigError(f"{where}: opponent={opponent!r} cannot run in the compiled match; give None, a "
-                          "decision.TablePolicy (random_policy, table_policy(...)), or engine='python'")  # fmt: skip
+    if opponent is not None and not isinstance(opponent, dp.TablePolicy) and not callable(opponent):
+        raise ConfigError(f"{where}: opponent={opponent!r}; give None, a decision.TablePolicy (random_policy, "
+                          "table_policy(...)) or a policy (state, game, player) -> mask")  # fmt: skip
 
 
 def advance_to_decision(game: Match, team_goal: int, limit: int, goal_ends: bool,
@@ -161,7 +160,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     | `max_episode_ticks` | `36000` | truncation, in ticks |
     | `continue_match` | `True` | `reset()` without a seed keeps playing the same match |
     | `params` | `None` | a `SoccerParams` to change the game's numbers |
-    | `engine` | `"compiled"` | `"compiled"` (one Numba kernel) or `"python"` (the reference, any opponent) |
+    | `engine` | `"compiled"` | kept for older configs: `"compiled"` and `"python"` give the same match |
     | `goal_ends_episode` | `True` | `False`: the thesis's bootstrap from the decision after the goal |
     | `macro_actions` | `None` | with `actions=4`: four other 7-bit component masks as the macro actions |
 
@@ -257,7 +256,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
 
     def _keep_frame(self) -> None:
         assert self.game is not None
-        self._tick_frames.append(render_rgb(self.game))  # type: ignore[arg-type]
+        self._tick_frames.append(render_rgb(self.game))
 
     def _stalled(self) -> bool:
         g = self.game
@@ -320,9 +319,9 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
             frames, self._tick_frames = self._tick_frames, []
             return frames
         if self.render_mode in ("rgb_array", "human"):
-            return self.present(render_rgb(self.game))  # type: ignore[arg-type]
+            return self.present(render_rgb(self.game))
         if self.render_mode == "ansi":
-            return render_ansi(self.game)  # type: ignore[arg-type]
+            return render_ansi(self.game)
         return None
 
     # -------------------------------------------------------------- checkpoints

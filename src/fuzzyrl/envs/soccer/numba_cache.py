@@ -1,8 +1,8 @@
 """Keep Numba's on-disk cache of the soccer kernels consistent with their sources.
 
 Numba keys a cached function on its own source file only, so a function that calls kernels of
-another module keeps running their old code after that module changes (say ``physics.py``
-under ``compiled_fsm.py``).  :func:`drop_stale_cache` hashes this package's sources and,
+another module keeps running their old code after that module changes (say ``compiled/physics.py``
+under ``compiled/fsm.py``).  :func:`drop_stale_cache` hashes this package's sources and,
 when the hash differs from the one stored next to the cache, deletes the package's cache
 files so that everything compiles afresh (once; about a minute).  It runs when the package is imported,
 before any kernel loads; a read-only or redirected cache (``NUMBA_CACHE_DIR``) is left alone.
@@ -17,8 +17,9 @@ from pathlib import Path
 HERE = Path(__file__).parent
 STAMP = "soccer_sources.sha256"
 # the modules whose code or constants the compiled kernels hold
-KERNEL_SOURCES = ("codes.py", "decision.py", "physics.py", "kernels.py", "compiled_layout.py", "compiled_fsm.py",
-                  "compiled.py")  # fmt: skip
+KERNEL_SOURCES = ("codes.py", "decision.py", "compiled/physics.py", "compiled/tactics.py", "compiled/layout.py",
+                  "compiled/fsm.py", "compiled/match.py")  # fmt: skip
+CACHE = Path("compiled") / "__pycache__"  # where Numba caches the kernels of this package
 
 
 def sources_hash(folder: Path = HERE) -> str:
@@ -34,7 +35,7 @@ def drop_stale_cache(folder: Path = HERE) -> bool:
     """Delete the package's Numba cache files when its sources changed; True if it did."""
     if os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("NUMBA_DISABLE_JIT"):
         return False
-    cache = folder / "__pycache__"
+    cache = folder / CACHE
     digest = sources_hash(folder)
     stamp = cache / STAMP
     try:

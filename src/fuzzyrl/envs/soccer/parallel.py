@@ -175,9 +175,9 @@ class SimpleSoccerParallelEnv(HumanWindow, ParallelEnv):
         if self.game is None:
             return None
         if self.render_mode in ("rgb_array", "human"):
-            return self.present(render_rgb(self.game))  # type: ignore[arg-type]
+            return self.present(render_rgb(self.game))
         if self.render_mode == "ansi":
-            return render_ansi(self.game)  # type: ignore[arg-type]
+            return render_ansi(self.game)
         return None
 
     def close(self) -> None:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.envs.soccer import decision as dp
-from fuzzyrl.envs.soccer.compiled import simulate_batch
+from fuzzyrl.envs.soccer.compiled.match import simulate_batch
 
 
 def soak_policies(seed: int = 0, learned: dict[str, dp.TablePolicy] | None = None) -> dict[str, Any]:

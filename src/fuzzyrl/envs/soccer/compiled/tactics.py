@@ -16,7 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
-from fuzzyrl.envs.soccer.physics import PURSUIT, move_players, steering_forces
+from fuzzyrl.envs.soccer.compiled.physics import PURSUIT, move_players, steering_forces
 
 TEAM = 5
 COS_SMALLEST_TURN = math.cos(1e-5)

@@ -17,7 +17,6 @@ from typing import Any
 
 from numba import njit, types
 
-from fuzzyrl.envs.soccer import kernels as kn
 from fuzzyrl.envs.soccer.codes import (
     ATTACKING,
     CHASE_BALL,
@@ -53,7 +52,8 @@ from fuzzyrl.envs.soccer.codes import (
     TEND_GOAL,
     WAIT,
 )  # fmt: skip
-from fuzzyrl.envs.soccer.compiled_layout import (
+from fuzzyrl.envs.soccer.compiled import tactics as kn
+from fuzzyrl.envs.soccer.compiled.layout import (
     C_ARRIVE_RECEIVE_CHANCE,
     C_BALL_MASS,
     C_BALL_RADIUS,
@@ -141,6 +141,15 @@ from fuzzyrl.envs.soccer.compiled_layout import (
     T_SUPPORTING,
     next_double,
 )  # fmt: skip
+from fuzzyrl.envs.soccer.compiled.physics import (
+    ARRIVE,
+    INTERPOSE,
+    PURSUIT,
+    SEEK,
+    ball_step_arrays,
+    kick_velocity,
+    noisy_target,
+)
 from fuzzyrl.envs.soccer.decision import (
     A_FIND_SUPPORT,
     A_GO_RECEIVE,
@@ -152,7 +161,6 @@ from fuzzyrl.envs.soccer.decision import (
     FOUR_ACTION_MASKS,
     SCRIPTED,
 )  # fmt: skip
-from fuzzyrl.envs.soccer.physics import ARRIVE, INTERPOSE, PURSUIT, SEEK, ball_step_arrays, kick_velocity, noisy_target
 
 
 def _numba_type(hint: str) -> Any:
@@ -1060,14 +1068,15 @@ def run_ticks(S: S_, start: S_, max_ticks: int, stop_on_goal: bool) -> tuple[int
 
 
 @J
-def decide(S: S_, start: S_, mask: int) -> tuple[int, int, int]:
+def decide(S: S_, start: S_, mask: int) -> tuple[int, int, int, int]:
     """Answer the pending decision with ``mask`` and replay the tick from ``start`` with the
-    answers so far (:meth:`.SoccerGame.decide`)."""
+    answers so far (:meth:`.SoccerGame.decide`); returns (player, message, state, the tick's
+    scorer or −1)."""
     i, msg, state = first_decision(S)
     k = S.replay[R_N_ANSWERS]
     S.answers[k] = mask
     copy_state(S, start)
     S.g[G_P_LEN] = 0
     S.replay[R_N_ANSWERS] = k + 1
-    tick(S)
-    return i, msg, state
+    scored = tick(S)
+    return i, msg, state, scored

@@ -22,14 +22,14 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from llvmlite import ir as llvm_ir
-from numba import njit, typeof
+from numba import config, njit, typeof
 from numba.core import types
 from numba.experimental import structref
 from numba.extending import intrinsic
 
 from fuzzyrl.envs.soccer.codes import HOME_REGION_TABLE, KICK_NAMES, N_PLAYERS, SCORER_NAMES, TEAM_SIZE
+from fuzzyrl.envs.soccer.compiled.tactics import MOTION_CONSTANTS
 from fuzzyrl.envs.soccer.geometry import Pitch
-from fuzzyrl.envs.soccer.kernels import MOTION_CONSTANTS
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 
 # per-team integers: MatchArrays.team[t, T_*]
@@ -259,9 +259,29 @@ def pack(pos, vel, heading, target, max_speed, next_kick, steer, state, home, fa
     return st
 
 
-def handle(arrays: MatchArrays) -> MatchState:
-    """:func:`pack` a :class:`MatchArrays`."""
-    return pack(*arrays)
+def handle(arrays: MatchArrays) -> Any:
+    """:func:`pack` a :class:`MatchArrays` (with ``NUMBA_DISABLE_JIT=1`` the kernels are plain
+    Python and read the :class:`MatchArrays` itself)."""
+    return arrays if config.DISABLE_JIT else pack(*arrays)  # type: ignore[attr-defined]
+
+
+def support_spots(p: SoccerParams, pitch: Pitch) -> list[np.ndarray]:
+    """The 30 candidate support spots of each team: a 13 × 6 grid over 90 % × 80 % of the
+    pitch, the five columns nearest the opponents' goal (Buckland's SupportSpotCalculator)."""
+    w, h = pitch.width * p.support_spot_width_fraction, pitch.height * p.support_spot_height_fraction
+    sx, sy = w / p.support_spots_x, h / p.support_spots_y
+    left = pitch.left + (pitch.width - w) / 2 + sx / 2
+    right = pitch.right - (pitch.width - w) / 2 - sx / 2
+    top = pitch.top + (pitch.height - h) / 2 + sy / 2
+    out = []
+    for team in (0, 1):
+        spots = []
+        for ix in range(p.support_spots_x // 2 - 1):
+            for iy in range(p.support_spots_y):
+                x = right - ix * sx if team == 0 else left + ix * sx
+                spots.append((x, top + iy * sy))
+        out.append(np.array(spots))
+    return out
 
 
 # ---------------------------------------------------------------------- PCG64
