@@ -389,7 +389,7 @@ def check_match_state(d: Any, params: Any, handlers: list[Any], where: str) -> d
 
 
 def _match(chk: Loaded, name: str, d: Any, params: Any, handlers: list[Any]) -> dict[str, Any]:
-    from fuzzyrl.envs.soccer.game import EXTERNAL
+    from fuzzyrl.envs.soccer.codes import EXTERNAL
 
     out: dict[str, Any] = match_schema(params).check(chk, name, d)
     pending, start = out["pending"], out["tick_start"]

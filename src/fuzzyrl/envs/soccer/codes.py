@@ -66,3 +66,6 @@ def scorer_role(last_kicker: int, scoring_team: int) -> int:
     if last_kicker < 0 or team_of(last_kicker) != scoring_team:
         return SCORER_OWN_GOAL
     return SCORER_OF_ROLE[ROLES[last_kicker % TEAM_SIZE]]
+
+#: a field player's handler that leaves its decisions to the caller (``SoccerGame.decide``)
+EXTERNAL = "external"

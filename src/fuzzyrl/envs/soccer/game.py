@@ -64,6 +64,7 @@ from fuzzyrl.envs.soccer.codes import (
     CHASE_BALL,
     DEFENDING,
     DRIBBLE,
+    EXTERNAL,
     HOME_REGIONS,
     INTERCEPT_BALL,
     KEEPER,
@@ -106,7 +107,6 @@ __all__ = [
     "TEAM_SIZE", "TEAM_STATE_NAMES", "TEND_GOAL", "WAIT", "team_of",
 ]  # fmt: skip
 
-EXTERNAL = "external"
 QUEUE_CAPACITY, ANSWER_CAPACITY = lay.QUEUE_CAPACITY, lay.ANSWER_CAPACITY
 KICKOFF_RESEND_TICKS = fsm.KICKOFF_RESEND_TICKS  # PrepareForKickOff re-sends GoHome this often
 #: the most ticks one compiled call plays before it returns to Python, so Ctrl-C stops a long

@@ -83,10 +83,8 @@ def save_agent_tables(agent: Any, path: str | Path, note: str = "") -> Path:
     """Write a tabular agent's Q-table (``agent.q_table``, e.g. :class:`~fuzzyrl.agents.QLearning`)
     trained on a :class:`.SimpleSoccerEnv` with the env's action set, macro actions, side and
     act semantics."""
-    from fuzzyrl.envs.soccer.env import SimpleSoccerEnv
-
     env = getattr(getattr(agent, "env", None), "unwrapped", None)
-    if not isinstance(env, SimpleSoccerEnv):
+    if type(env).__name__ != "SimpleSoccerEnv" or not hasattr(env, "macro_actions"):  # (env.py imports this module)
         raise ConfigError(f"save_agent_tables: {type(agent).__name__}'s env is not a SimpleSoccerEnv")
     return save_learner_tables(path, np.asarray(agent.q_table, dtype=np.float64), actions=env.n_actions,
                                act_semantics=env.params.act_semantics, team=env.team,
