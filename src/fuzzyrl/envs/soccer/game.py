@@ -328,7 +328,7 @@ class SoccerGame:
             raise RuntimeError("answer the pending decision (decide) before the next tick")
         played, scored = 0, -1
         while played < max_ticks:
-            n, scored = fsm.run_ticks(self._kernel(), self.SB, int(max_ticks) - played, bool(stop_on_goal))
+            n, scored, *_ = fsm.advance(self._kernel(), self.SB, int(max_ticks) - played, bool(stop_on_goal), -1)
             played += int(n)
             scored = int(scored)
             if self._callables and self.A.g[lay.G_P_LEN]:
@@ -346,7 +346,7 @@ class SoccerGame:
             if handler is None:  # an EXTERNAL decision: the caller answers it
                 break
             mask = dp.act_components(handler(state, self, i), self.params.act_semantics)
-            scored = int(fsm.decide(self._kernel(), self.SB, int(mask))[3])
+            scored = int(fsm.advance(self._kernel(), self.SB, 1, False, int(mask))[1])
         return scored
 
     def tick(self) -> int:
@@ -374,7 +374,9 @@ class SoccerGame:
         Returns (player, message, state) of the decision answered."""
         if not self.A.g[lay.G_P_LEN]:
             raise RuntimeError("no decision is pending")
-        i, msg, state, scored = fsm.decide(self._kernel(), self.SB, int(mask))
+        if not 0 <= int(mask) < dp.N_ACTIONS:
+            raise ValueError(f"decide: mask={mask!r} is not a 7-bit mask (0…{dp.N_ACTIONS - 1})")
+        _, scored, i, msg, state = fsm.advance(self._kernel(), self.SB, 1, False, int(mask))
         if self._callables:
             self._answer_callables(int(scored))
         return int(i), int(msg), int(state)

@@ -1,13 +1,15 @@
 """The whole tick of Simple Soccer as Numba-compiled functions over :class:`.MatchArrays`.
 
-Each function is the compiled twin of the :class:`~fuzzyrl.envs.soccer.game.SoccerGame`
-method of the same name (the readable reference): same steps, same order, same formulas and
-the same random draws, so that both give the same match for the same seed
-(``tests/envs/soccer/test_compiled.py`` checks them tick by tick).  ``S`` is the match's
-:class:`.MatchArrays`; players, states and messages are the integer codes of :mod:`.codes`.
+The one implementation of the match (Buckland 2005, ch. 4; Costello 2007 §4; our choices
+where they are silent are listed in :mod:`fuzzyrl.envs.soccer.game`):
+:class:`~fuzzyrl.envs.soccer.game.SoccerGame` calls :func:`advance` and, for single steps, the
+functions below by name.  With ``NUMBA_DISABLE_JIT=1`` they run as plain Python on the
+:class:`.MatchArrays` itself.  Every random draw is NumPy's PCG64 ``random()`` computed in
+:func:`.layout.next_double`, one at a time, in the order the steps below make them.  ``S`` is
+the match's :class:`.MatchArrays` (its handle); players, states and messages are the integer codes of :mod:`.codes`.
 The handlers run inside: Buckland's scripted handler, state → mask tables and random masks
 with ε-exploration; an external handler's message is parked in ``S.pending`` and
-:func:`run_ticks` returns at the end of that tick.
+:func:`advance` returns at the end of that tick.
 """
 
 from __future__ import annotations
@@ -172,25 +174,26 @@ def _numba_type(hint: str) -> Any:
             "None": types.none}[hint]  # fmt: skip
 
 
-def _compiled(fn: Any, forceinline: bool) -> Any:
+def _compiled(fn: Any) -> Any:
     hints = fn.__annotations__
     code = fn.__code__
     args = [_numba_type(hints[name]) for name in code.co_varnames[: code.co_argcount]]
-    return njit(_numba_type(hints["return"])(*args), cache=True, forceinline=forceinline)(fn)
+    return njit(_numba_type(hints["return"])(*args), cache=True)(fn)
 
 
 def J(fn: Any) -> Any:
     """``njit(cache=True)`` with the signature the type hints give: one compilation per function
     (Numba would otherwise compile one per integer literal a caller passes, e.g. per state code),
     so every callee is defined above its callers."""
-    return _compiled(fn, False)
+    return _compiled(fn)
 
 
 def JF(fn: Any) -> Any:
-    """:func:`J`, and always inlined by LLVM into its callers: for the small sensors and
-    helpers, which a call (and its reference counting of the match's handle) would cost more
-    than they do."""
-    return _compiled(fn, True)
+    """For the small sensors and helpers: inlined into their callers by Numba itself
+    (``inline="always"``), so they are never compiled on their own: a separate compilation of
+    each (and a call with the reference counting of the match's handle) would cost more than
+    they do.  Called from Python, one compiles on first use."""
+    return njit(inline="always", cache=True)(fn)
 
 
 F_RECEIVE, F_SUPPORT, F_WAIT, F_ACCEPT = FOUR_ACTION_MASKS
@@ -999,9 +1002,10 @@ def goal_scored(S: S_, scorer: int) -> None:
         flush(S)
 
 
-@J
+@njit(inline="always")
 def tick(S: S_) -> int:
-    """One tick; returns the scoring team or −1 (the caller checks that no decision is pending)."""
+    """One tick; returns the scoring team or −1 (the caller checks that no decision is pending).
+    Inlined into :func:`advance`, its only caller."""
     S.replay[R_EXT_K] = 0
     c = S.c
     scored = ball_step_arrays(S.ball, S.ball_vel, c[C_LEFT], c[C_TOP], c[C_RIGHT], c[C_BOTTOM], c[C_GOAL_TOP],
@@ -1035,48 +1039,78 @@ def tick(S: S_) -> int:
     return scored
 
 
+@njit(inline="always")
+def _copy1(dst: Any, src: Any) -> None:
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(inline="always")
+def _copy2(dst: Any, src: Any) -> None:
+    for i in range(src.shape[0]):
+        for j in range(src.shape[1]):
+            dst[i, j] = src[i, j]
+
+
 @J
 def copy_state(dst: S_, src: S_) -> None:
-    """Copy the match's state (not its constants) from one handle to another."""
-    dst.pos[:], dst.vel[:], dst.heading[:], dst.target[:] = src.pos, src.vel, src.heading, src.target
-    dst.max_speed[:], dst.next_kick[:], dst.bd2[:] = src.max_speed, src.next_kick, src.bd2
-    dst.steer[:], dst.state[:], dst.home[:], dst.face[:] = src.steer, src.state, src.home, src.face
-    dst.ball[:], dst.ball_vel[:], dst.support_spot[:] = src.ball, src.ball_vel, src.support_spot
-    dst.team[:], dst.g[:], dst.kicks[:], dst.goals_by[:], dst.rng[:] = src.team, src.g, src.kicks, src.goals_by, src.rng
+    """Copy the match's state (not its constants) from one handle to another (element loops:
+    slice assignments of these arrays compiled several times slower)."""
+    _copy2(dst.pos, src.pos)
+    _copy2(dst.vel, src.vel)
+    _copy2(dst.heading, src.heading)
+    _copy2(dst.target, src.target)
+    _copy1(dst.max_speed, src.max_speed)
+    _copy1(dst.next_kick, src.next_kick)
+    _copy1(dst.bd2, src.bd2)
+    _copy1(dst.steer, src.steer)
+    _copy1(dst.state, src.state)
+    _copy1(dst.home, src.home)
+    _copy1(dst.face, src.face)
+    _copy1(dst.ball, src.ball)
+    _copy1(dst.ball_vel, src.ball_vel)
+    _copy2(dst.support_spot, src.support_spot)
+    _copy2(dst.team, src.team)
+    _copy1(dst.g, src.g)
+    _copy2(dst.kicks, src.kicks)
+    _copy2(dst.goals_by, src.goals_by)
+    _copy1(dst.rng, src.rng)
     if src.g[G_Q_LEN] > 0:  # (empty at the start of a tick but for the rare overflow)
-        dst.queue[:], dst.queue_xy[:] = src.queue, src.queue_xy
+        _copy2(dst.queue, src.queue)
+        _copy2(dst.queue_xy, src.queue_xy)
     if src.g[G_P_LEN] > 0:
-        dst.pending[:], dst.pending_xy[:] = src.pending, src.pending_xy
+        _copy2(dst.pending, src.pending)
+        _copy2(dst.pending_xy, src.pending_xy)
 
 
 @J
-def run_ticks(S: S_, start: S_, max_ticks: int, stop_on_goal: bool) -> tuple[int, int]:
-    """Up to ``max_ticks`` ticks; stops after a tick that leaves a decision pending or (with
-    ``stop_on_goal``) scores.  ``start`` keeps the state at the start of each tick (what
-    :func:`decide` replays from) when the match has external handlers.  Returns (ticks run, the
-    scorer of the last tick or −1)."""
-    n, scored = 0, -1
-    while n < max_ticks and S.g[G_P_LEN] == 0:
-        S.replay[R_N_ANSWERS] = 0
-        if S.replay[R_HAS_EXTERNAL] != 0:
-            copy_state(start, S)
+def advance(S: S_, start: S_, max_ticks: int, stop_on_goal: bool, mask: int) -> tuple[int, int, int, int, int]:
+    """The one entry into the match from Python.  ``mask < 0``: play up to ``max_ticks`` ticks,
+    stopping after a tick that leaves a decision pending or (with ``stop_on_goal``) scores;
+    ``start`` keeps the state at the start of each tick (what a decision replays from) when the
+    match has external handlers.  ``mask >= 0``: answer the pending decision with it and replay
+    the tick from ``start`` with the answers so far (:meth:`.SoccerGame.decide`).  Returns
+    (ticks played, the scorer of the last tick or −1, and the player, message and state of the
+    decision answered).  One entry, with :func:`tick` inside it once: the whole tick is compiled
+    and optimised one time, not once per caller."""
+    n, scored, i, msg, state = 0, -1, -1, 0, 0
+    replay = mask >= 0
+    if replay:  # the answer joins the tick's answers; the tick starts again
+        i, msg, state = first_decision(S)
+        k = S.replay[R_N_ANSWERS]
+        S.answers[k] = mask
+        copy_state(S, start)
+        S.g[G_P_LEN] = 0
+        S.replay[R_N_ANSWERS] = k + 1
+        max_ticks = 1
+    while n < max_ticks and (replay or S.g[G_P_LEN] == 0):
+        if not replay:
+            S.replay[R_N_ANSWERS] = 0
+            if S.replay[R_HAS_EXTERNAL] != 0:
+                copy_state(start, S)
+        replay = False
         scored = tick(S)
         n += 1
         if scored >= 0 and stop_on_goal:
             break
-    return n, scored
-
-
-@J
-def decide(S: S_, start: S_, mask: int) -> tuple[int, int, int, int]:
-    """Answer the pending decision with ``mask`` and replay the tick from ``start`` with the
-    answers so far (:meth:`.SoccerGame.decide`); returns (player, message, state, the tick's
-    scorer or −1)."""
-    i, msg, state = first_decision(S)
-    k = S.replay[R_N_ANSWERS]
-    S.answers[k] = mask
-    copy_state(S, start)
-    S.g[G_P_LEN] = 0
-    S.replay[R_N_ANSWERS] = k + 1
-    scored = tick(S)
-    return i, msg, state, scored
+    return n, scored, i, msg, state

@@ -56,7 +56,7 @@ def _run_batch(states: Any, ticks: int) -> None:  # pragma: no cover - compiled
         st = states[k]
         left = ticks
         while left > 0:
-            n, _ = fsm.run_ticks(st, st, left, False)  # (no external handlers: the tick start is not kept)
+            n = fsm.advance(st, st, left, False, -1)[0]  # (no external handlers: the tick start is not kept)
             left -= n
 
 
