@@ -37,7 +37,6 @@ from fuzzyrl.envs.plant import SwitchingPlant
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking, RobotGoalSeekingDiscrete
 from fuzzyrl.envs.robot.obstacle_avoidance import RobotObstacleAvoidance
 from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
-from fuzzyrl.envs.soccer.game import CompiledMatch
 from fuzzyrl.envs.soccer.env import SimpleSoccerEnv, make_handlers
 from fuzzyrl.envs.soccer.game import SoccerGame
 from fuzzyrl.errors import SaveFileError
@@ -240,12 +239,12 @@ def test_each_soccer_probe_names_the_entry(engine: str, edit: Callable[[dict[str
 
 
 def test_the_matches_check_their_own_states_too() -> None:
-    """``SoccerGame.set_state`` and ``CompiledMatch.set_state`` (public) check what they get."""
+    """``SoccerGame.set_state`` (public) checks what it gets."""
     env = SimpleSoccerEnv(engine="compiled")
     handlers = make_handlers(env.learners, None, 0)
     game = copy.deepcopy(_saved("soccer-compiled")["game"])
     _tick_start_controlling(game)
-    for cls in (SoccerGame, CompiledMatch):
+    for cls in (SoccerGame,):
         match = cls(np.random.default_rng(0), None, handlers)
         with pytest.raises(SaveFileError, match=rf"{cls.__name__} state: 'tick_start.controlling\[0\]'"):
             match.set_state(game)

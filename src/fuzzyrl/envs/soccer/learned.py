@@ -84,7 +84,7 @@ def save_agent_tables(agent: Any, path: str | Path, note: str = "") -> Path:
     trained on a :class:`.SimpleSoccerEnv` with the env's action set, macro actions, side and
     act semantics."""
     env = getattr(getattr(agent, "env", None), "unwrapped", None)
-    if type(env).__name__ != "SimpleSoccerEnv" or not hasattr(env, "macro_actions"):  # (env.py imports this module)
+    if env is None or type(env).__name__ != "SimpleSoccerEnv":  # (by name: env.py imports this module)
         raise ConfigError(f"save_agent_tables: {type(agent).__name__}'s env is not a SimpleSoccerEnv")
     return save_learner_tables(path, np.asarray(agent.q_table, dtype=np.float64), actions=env.n_actions,
                                act_semantics=env.params.act_semantics, team=env.team,
