@@ -284,7 +284,7 @@ def match_schema(params: Any, tick_start: bool = True) -> Record:
     speeds are at most one pitch width a tick, headings are unit vectors; counters are
     non-negative.  With ``tick_start``: the state at the start of the tick that a pending
     decision replays (the same schema, no decision pending, and its generator)."""
-    from fuzzyrl.envs.soccer import compiled_layout as lay
+    from fuzzyrl.envs.soccer.compiled import layout as lay
     from fuzzyrl.envs.soccer.geometry import Pitch
 
     c = _soccer_codes()
@@ -389,7 +389,7 @@ def check_match_state(d: Any, params: Any, handlers: list[Any], where: str) -> d
 
 
 def _match(chk: Loaded, name: str, d: Any, params: Any, handlers: list[Any]) -> dict[str, Any]:
-    from fuzzyrl.envs.soccer.game import EXTERNAL
+    from fuzzyrl.envs.soccer.codes import EXTERNAL
 
     out: dict[str, Any] = match_schema(params).check(chk, name, d)
     pending, start = out["pending"], out["tick_start"]
