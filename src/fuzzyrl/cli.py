@@ -39,12 +39,22 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         return 0 if args.list else 2
     names = list(REPRODUCTIONS) if args.name == "all" else [args.name]
     workers = min(args.workers or (os.cpu_count() or 1), len(names))
-    if workers <= 1:
+    if args.name != "all" or args.executor == "ray" or workers <= 1:
+        from fuzzyrl.experiments.executors import make_executor
+
+        # one reproduction: its units on the executor (by default here, or --workers processes)
+        one = args.executor == "local" and (args.name == "all" or not args.workers)
+        executor = None if one else make_executor(args.executor, args.address, args.workers)
         results = []
-        for name in names:
-            results.append(run_reproduction(name, args.out, full=args.full, quiet=args.quiet))
-            if not args.quiet:
-                _print_table(results[-1])
+        try:
+            for name in names:
+                results.append(run_reproduction(name, args.out, full=args.full, quiet=args.quiet,
+                                                resume=args.resume, executor=executor))  # fmt: skip
+                if not args.quiet:
+                    _print_table(results[-1])
+        finally:
+            if executor is not None:
+                executor.close()
     else:
         results = _reproduce_in_pool(names, workers, args)
     if args.name == "all":
@@ -85,7 +95,7 @@ def _reproduce_in_pool(names: list[str], workers: int, args: argparse.Namespace)
     done: dict[str, dict] = {}
     ctx = multiprocessing.get_context("spawn")  # no inherited Numba threads or locks
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        futures = {pool.submit(run_reproduction, n, args.out, args.full, True): n
+        futures = {pool.submit(run_reproduction, n, args.out, args.full, True, getattr(args, "resume", False)): n
                    for n in _longest_first(names, Path(args.out))}  # fmt: skip
         for fut in as_completed(futures):
             res = done[futures[fut]] = fut.result()
@@ -138,8 +148,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--workers", type=positive_int, default=None,
         help="with 'all': processes running reproductions side by side (default: one per CPU; 1 runs them "
-             "in this process, with progress bars)",
+             "in this process, with progress bars); with one NAME: processes running its units (default: "
+             "this process)",
     )  # fmt: skip
+    p.add_argument("--resume", action="store_true",
+                   help="reuse the units a previous run stored under OUT/NAME/units (after a kill, or a change "
+                        "that altered some of them: only units whose key changed run again)")  # fmt: skip
+    p.add_argument("--executor", choices=("local", "ray"), default="local",
+                   help="who runs the units: local processes (default) or Ray tasks on a local Ray or a cluster")
+    p.add_argument("--address", default=None,
+                   help="Ray cluster address: auto, HOST:PORT or ray://HOST:PORT (with --executor ray)")
     p.add_argument(
         "--results-md", metavar="PATH", help="with 'all': also write the markdown summary here (e.g. docs/RESULTS.md)"
     )

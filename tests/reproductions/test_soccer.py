@@ -120,17 +120,14 @@ def test_random_play_by_some_players_leaves_the_others_scripted() -> None:
 
 
 def test_jobs_give_the_same_matches_in_worker_processes(tmp_path) -> None:
-    import concurrent.futures as cf
-    import multiprocessing as mp
+    from fuzzyrl.experiments.executors import LocalExecutor
+    from fuzzyrl.reproductions.soccer import _job
+    from fuzzyrl.reproductions.units import Unit, UnitBook
 
-    from fuzzyrl.reproductions.base import ReproContext
-    from fuzzyrl.reproductions.soccer import _job, _map
-
-    specs = [("thesis", "random_4", 1, 3), ("fuzzyrl", "learner4", 2, 3)]
-    ctx = ReproContext("soccer", tmp_path, quiet=True)
-    here = _map(None, _job, specs, ctx, "here")
-    with cf.ProcessPoolExecutor(2, mp.get_context("spawn")) as pool:
-        there = _map(pool, _job, specs, ctx, "there")
+    units = [Unit(_job, {"sem": "thesis", "name": "random_4", "seed": 1, "goals": 3}),
+             Unit(_job, {"sem": "fuzzyrl", "name": "learner4", "seed": 2, "goals": 3})]
+    here = UnitBook("soccer", tmp_path / "here").run(units)
+    there = UnitBook("soccer", tmp_path / "there", executor=LocalExecutor(2)).run(units)
     assert [h["scorers"] for h in here] == [t["scorers"] for t in there]
     assert [h["ticks"] for h in here] == [t["ticks"] for t in there]
     assert np.array_equal(here[1]["q_tables"], there[1]["q_tables"])

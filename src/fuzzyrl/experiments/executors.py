@@ -33,6 +33,10 @@ from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments.runner import Progress, RunTask, run_task
 
 Before = Callable[[RunTask], None]
+#: what runs one task in a worker (default :func:`~fuzzyrl.experiments.runner.run_task`; a
+#: reproduction's units use :func:`fuzzyrl.reproductions.units.run_unit`): a module-level
+#: function of (task, progress) returning the task's JSON-able payload
+Call = Callable[[Any, Progress | None], dict[str, Any]]
 
 
 class Executor(Protocol):
@@ -43,7 +47,8 @@ class Executor(Protocol):
     name: str
 
     def run(
-        self, tasks: Sequence[RunTask], progress: Progress | None = None, before: Before | None = None
+        self, tasks: Sequence[Any], progress: Progress | None = None, before: Before | None = None,
+        call: Call | None = None,
     ) -> list[dict[str, Any]]: ...
 
     def close(self) -> None: ...
@@ -74,9 +79,9 @@ def _report(run_id: str, steps: int) -> None:
         _SINK.put((run_id, steps))
 
 
-def _pool_run(task: RunTask) -> dict[str, Any]:
+def _pool_run(task: RunTask, call: Call = run_task) -> dict[str, Any]:
     """Run a task in a pool worker, reporting progress on the inherited queue."""
-    return run_task(task, _report)
+    return call(task, _report)
 
 
 def _drain(q: Any, progress: Progress | None) -> None:
@@ -101,14 +106,16 @@ class LocalExecutor:
         self.workers = n
 
     def run(
-        self, tasks: Sequence[RunTask], progress: Progress | None = None, before: Before | None = None
+        self, tasks: Sequence[Any], progress: Progress | None = None, before: Before | None = None,
+        call: Call | None = None,
     ) -> list[dict[str, Any]]:
+        call = call or run_task
         if self.workers == 1 or len(tasks) == 1:
             out = []
             for t in tasks:
                 if before is not None:
                     before(t)
-                out.append(run_task(t, progress))
+                out.append(call(t, progress))
             return out
         ctx = mp.get_context("spawn")
         q = ctx.Queue()  # handed to the workers at start-up (no manager process to orphan)
@@ -127,7 +134,7 @@ class LocalExecutor:
                 if item is not None:
                     if before is not None:
                         before(item[1])
-                    future = pool.submit(_pool_run, item[1])
+                    future = pool.submit(_pool_run, item[1], call)
                     index[future] = item[0]
                     pending.add(future)
 
@@ -232,9 +239,11 @@ class RayExecutor:
         self._remote = ray.remote(run_task)
 
     def run(
-        self, tasks: Sequence[RunTask], progress: Progress | None = None, before: Before | None = None
+        self, tasks: Sequence[Any], progress: Progress | None = None, before: Before | None = None,
+        call: Call | None = None,
     ) -> list[dict[str, Any]]:
         ray = self._ray
+        remote = self._remote if call is None else ray.remote(call)
         ahead = 2 * max(1, int(ray.cluster_resources().get("CPU", 1)))
         todo = iter(enumerate(tasks))
         index: dict[Any, int] = {}
@@ -244,7 +253,7 @@ class RayExecutor:
             if item is not None:
                 if before is not None:
                     before(item[1])
-                index[self._remote.options(**self._options).remote(item[1])] = item[0]
+                index[remote.options(**self._options).remote(item[1])] = item[0]
 
         for _ in range(ahead):
             submit_next()
@@ -256,7 +265,7 @@ class RayExecutor:
                 for ref in done:
                     payload = ray.get(ref)
                     out[index[ref]] = payload
-                    if progress is not None:
+                    if progress is not None and "summary" in payload:
                         progress(payload["run_id"], int(payload["summary"]["timesteps"]))
                     known = set(index)
                     submit_next()

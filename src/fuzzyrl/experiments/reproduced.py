@@ -26,6 +26,7 @@ class Reproduced:
     path: Path
     meta: dict[str, Any]
     rows: list[dict[str, Any]]
+    units: tuple[int, int] | None = None  # (stored, declared) units; None: no manifest
 
     def outcomes(self) -> collections.Counter[str]:
         """How many claims agree, disagree or are inconclusive; the other rows as ``kind``."""
@@ -58,17 +59,25 @@ def _read(path: Path) -> Reproduced | None:
 
 
 def find_reproductions(root: str | Path) -> list[Reproduced]:
-    """Every reproduction's results under ``root`` (a missing root: none), sorted by id."""
+    """Every reproduction's results under ``root`` (a missing root: none), sorted by id; a
+    folder with stored units and no results yet (a run stopped or still running) is listed
+    too, with no rows."""
+    from fuzzyrl.reproductions.units import MANIFEST, read_manifest, units_done
+
     base = Path(root)
     if not base.is_dir():
         return []
     found = []
-    for path in sorted(base.rglob(RESULTS)):
-        rep = _read(path)
+    for path in sorted({*base.rglob(RESULTS), *(p.parent / RESULTS for p in base.rglob(MANIFEST))}):
+        rep = _read(path) if path.is_file() else None
+        manifest = read_manifest(path.parent)
+        if rep is None and manifest is not None:  # no results yet: what the manifest says
+            rep = Reproduced("", path.parent, {"name": manifest["reproduction"], "budget": manifest["budget"]}, [])
         if rep is not None:
             rep.id = path.parent.relative_to(base).as_posix()
+            rep.units = units_done(path.parent)
             found.append(rep)
-    return found
+    return sorted(found, key=lambda r: r.id)
 
 
 def _text(value: Any) -> str:
@@ -80,8 +89,8 @@ def reproductions_table(found: list[Reproduced]) -> Any:
     from rich.table import Table
 
     table = Table(title=f"{len(found)} reproduction(s) (fuzzyrl reproduce)")
-    for col in ("folder", "reproduction", "study", "budget", "claims agree", "disagree", "inconclusive",
-                "other rows", "seconds"):  # fmt: skip
+    for col in ("folder", "reproduction", "study", "budget", "units done", "claims agree", "disagree",
+                "inconclusive", "other rows", "seconds"):  # fmt: skip
         table.add_column(col, overflow="fold")
     for rep in found:
         n = rep.outcomes()
@@ -93,6 +102,7 @@ def reproductions_table(found: list[Reproduced]) -> Any:
             _text(rep.meta.get("title", rep.meta.get("name"))),
             _text(rep.meta.get("study")),
             _text(rep.meta.get("budget")),
+            "–" if rep.units is None else f"{rep.units[0]}/{rep.units[1]}",
             str(n["agrees"]),
             str(n["disagrees"]),
             str(n["inconclusive"]),

@@ -36,7 +36,10 @@ def get_reproduction(name: str) -> Reproduction:
 
 
 def run_reproduction(
-    name: str, out_root: str | Path = "runs", full: bool = False, quiet: bool = False
+    name: str, out_root: str | Path = "runs", full: bool = False, quiet: bool = False,
+    resume: bool = False, executor: Any = None,
 ) -> dict[str, Any]:
-    """Run one reproduction and write ``out_root/NAME/results.json``; returns its content."""
-    return run_registered(name, out_root, full=full, quiet=quiet)
+    """Run one reproduction and write ``out_root/NAME/results.json``; returns its content.
+    Its units run on ``executor`` (:mod:`fuzzyrl.experiments.executors`; None: in this
+    process); ``resume`` reuses the ones stored by an earlier run."""
+    return run_registered(name, out_root, full=full, quiet=quiet, resume=resume, executor=executor)

@@ -34,6 +34,7 @@ import numpy as np
 
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments import store
+from fuzzyrl.reproductions.units import Unit, UnitBook
 from fuzzyrl.reproductions.verdicts import Verdict
 from fuzzyrl.studies import get_study
 
@@ -120,6 +121,24 @@ class ReproContext:
     quiet: bool = False
     figures: list[str] = field(default_factory=list)
     curves: list[str] = field(default_factory=list)
+    book: UnitBook | None = None  # where units are stored and who runs them (None: here, unstored)
+
+    def run_units(self, units: list[Unit], label: str = "units", workers: int = 1) -> list[Any]:
+        """The units' results (decoded JSON), in order: run on the executor of the command
+        (``--executor``/``--workers``; by default here, or in ``workers`` local processes), stored
+        in ``out_dir/units``, reused with ``--resume`` (:mod:`fuzzyrl.reproductions.units`)."""
+        if self.book is None:
+            self.book = UnitBook(self.name, self.out_dir, budget="full" if self.full else "quick")
+        book, own = self.book, self.book.executor is None and workers > 1
+        if own:
+            from fuzzyrl.experiments.executors import LocalExecutor
+
+            book.executor = LocalExecutor(workers)
+        try:
+            return book.run(units, self.track, label)
+        finally:
+            if own:
+                book.executor = None
 
     def budget(self, quick: Any, full: Any) -> Any:
         """The quick or the full value of a budget parameter."""
@@ -197,18 +216,34 @@ def registered(name: str) -> Reproduction:
 
 
 def run_registered(
-    name: str, out_root: str | Path = "runs", full: bool = False, quiet: bool = False
+    name: str, out_root: str | Path = "runs", full: bool = False, quiet: bool = False,
+    resume: bool = False, executor: Any = None,
 ) -> dict[str, Any]:
     """Run one registered reproduction and write ``out_root/NAME/results.json``; returns its
-    content (:func:`fuzzyrl.reproductions.run_reproduction` registers them first)."""
+    content (:func:`fuzzyrl.reproductions.run_reproduction` registers them first).  Its units
+    run on ``executor`` (None: in this process); ``resume`` reuses the stored ones.  The run
+    folder is locked for the run (:class:`~fuzzyrl.experiments.lock.RunLock`)."""
+    from fuzzyrl.experiments.lock import RunLock
+
     rep = registered(name)
     study = get_study(rep.study)
     out_dir = Path(out_root) / name
-    out_dir.mkdir(parents=True, exist_ok=True)
-    ctx = ReproContext(name, out_dir, full=full, quiet=quiet)
-    start = time.perf_counter()
-    findings = rep.run(ctx)
-    elapsed = time.perf_counter() - start
+    with RunLock(out_dir):
+        book = UnitBook(name, out_dir, "full" if full else "quick", resume, executor)
+        if not resume:
+            book.clear()
+        ctx = ReproContext(name, out_dir, full=full, quiet=quiet, book=book)
+        start = time.perf_counter()
+        findings = rep.run(ctx)
+        elapsed = time.perf_counter() - start
+        if not quiet and book.keys:
+            ctx.log(f"{len(book.keys)} units: {book.reused} reused, {book.ran} run")
+        return _write_results(rep, study, ctx, findings, elapsed)
+
+
+def _write_results(rep: Reproduction, study: Any, ctx: ReproContext, findings: Findings,
+                   elapsed: float) -> dict[str, Any]:  # fmt: skip
+    name, full, out_dir = rep.name, ctx.full, ctx.out_dir
     from fuzzyrl import __version__
 
     reserved = {"reproduction", "paper_vs_fuzzyrl"}

@@ -40,6 +40,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci, mean_interval
 from fuzzyrl.reproductions.pictures import policy_figure
+from fuzzyrl.reproductions.units import Unit
 
 GAMMA, EPSILON = 0.9, 0.1
 THESIS_STEPS = 10_000_000
@@ -75,32 +76,43 @@ def grade(model: PooleGridWorld, q: np.ndarray, v_star: np.ndarray, optimal: lis
     }
 
 
+def _curve_points(graded: list[int]) -> np.ndarray:
+    points = np.unique(np.concatenate([np.round(np.logspace(3, np.log10(graded[-1]), 33)), graded]))
+    return points.astype(np.int64)
+
+
+def grid_seed_unit(world: dict[str, Any], graded: list[int], seed: int) -> dict[str, Any]:
+    """One seed's Q-learner on one world (a reproduction unit): its grades at ``graded`` steps,
+    its fraction-optimal curve, its last table and the states it visited under 100 times."""
+    model = PooleGridWorld(**world)
+    v_star, q_star = value_iteration(model, GAMMA)
+    optimal = greedy_policy(q_star, atol=1e-6)
+    agent = QLearning(PooleGridWorld(**world), alpha="1/n", gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
+                      seed=seed)  # fmt: skip
+    done, fractions, grades = 0, [], []
+    for cp in _curve_points(graded):
+        agent.learn(int(cp) - done)
+        done = int(cp)
+        fractions.append(1.0 - len(mismatched_states(agent.q_table, optimal)) / 100)
+        if done in graded:
+            grades.append(grade(model, agent.q_table, v_star, optimal))
+    return {"grades": grades, "fractions": fractions, "table": agent.q_table,
+            "rarely_visited": int((agent.visits.sum(axis=1) < 100).sum())}  # fmt: skip
+
+
 def _train_world(ctx: ReproContext, kwargs: dict[str, Any], graded: list[int], seeds: list[int]) -> dict[str, Any]:
-    """Train one Q-learner per seed on one world; the grades at ``graded`` steps, the
-    fraction-optimal curves and the last tables."""
+    """Train one Q-learner per seed on one world (one unit per seed); the grades at ``graded``
+    steps, the fraction-optimal curves and the last tables."""
     model = PooleGridWorld(**kwargs)
     v_star, q_star = value_iteration(model, GAMMA)
     optimal = greedy_policy(q_star, atol=1e-6)
-    curve_points = np.unique(np.concatenate([np.round(np.logspace(3, np.log10(graded[-1]), 33)), graded]))
-    curve_points = curve_points.astype(np.int64)
-    grades: dict[int, list[dict[str, Any]]] = {g: [] for g in graded}
-    curves, tables, rarely = [], [], []
-    for seed in ctx.track(seeds, f"runs of {graded[-1]:.0e} steps ({kwargs})"):
-        agent = QLearning(PooleGridWorld(**kwargs), alpha="1/n", gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
-                          seed=seed)  # fmt: skip
-        done, fractions = 0, []
-        for cp in curve_points:
-            agent.learn(int(cp) - done)
-            done = int(cp)
-            fractions.append(1.0 - len(mismatched_states(agent.q_table, optimal)) / 100)
-            if done in grades:
-                grades[done].append(grade(model, agent.q_table, v_star, optimal))
-        curves.append(fractions)
-        tables.append(agent.q_table.copy())
-        rarely.append(int((agent.visits.sum(axis=1) < 100).sum()))
+    runs = ctx.run_units([Unit(grid_seed_unit, {"world": kwargs, "graded": graded, "seed": seed}, ("grades",))
+                          for seed in seeds], f"runs of {graded[-1]:.0e} steps ({kwargs})")  # fmt: skip
+    grades = {g: [r["grades"][i] for r in runs] for i, g in enumerate(graded)}
     return {"model": model, "v_star": v_star, "q_star": q_star, "optimal": optimal, "grades": grades,
-            "curve_points": curve_points, "curves": np.asarray(curves), "tables": tables,
-            "rarely_visited": rarely}  # fmt: skip
+            "curve_points": _curve_points(graded), "curves": np.asarray([r["fractions"] for r in runs]),
+            "tables": [np.asarray(r["table"], dtype=np.float64) for r in runs],
+            "rarely_visited": [r["rarely_visited"] for r in runs]}  # fmt: skip
 
 
 def _graded_metrics(prefix: str, grades: dict[int, list[dict[str, Any]]]) -> dict[str, Any]:
@@ -110,16 +122,30 @@ def _graded_metrics(prefix: str, grades: dict[int, list[dict[str, Any]]]) -> dic
     return out
 
 
+def r_learning_unit(seed: int, steps: int) -> dict[str, float]:
+    """One seed of R-learning on the §3.3.1 world (a reproduction unit): its final ρ and its
+    greedy policy's gain."""
+    agent = RLearning(PooleGridWorld(), alpha=R_ALPHA, beta=Linear(1e-3, 1e-5, steps),
+                      exploration=EpsilonGreedy(EPSILON), seed=seed)  # fmt: skip
+    agent.learn(steps)
+    return {"rho": agent.rho, "gain": policy_gain(PooleGridWorld(), greedy_actions(agent.q_table))}
+
+
 def _r_learning(ctx: ReproContext, seeds: list[int], steps: int) -> dict[str, Any]:
     """R-learning's final ρ and its greedy policy's gain on the §3.3.1 world, per seed."""
-    rhos, gains = [], []
-    for seed in ctx.track(seeds, "R-learning"):
-        agent = RLearning(PooleGridWorld(), alpha=R_ALPHA, beta=Linear(1e-3, 1e-5, steps),
-                          exploration=EpsilonGreedy(EPSILON), seed=seed)  # fmt: skip
-        agent.learn(steps)
-        rhos.append(agent.rho)
-        gains.append(policy_gain(PooleGridWorld(), greedy_actions(agent.q_table)))
-    return {"rho": mean_interval(rhos), "greedy_policy_gain": mean_interval(gains), "steps": steps}
+    runs = ctx.run_units([Unit(r_learning_unit, {"seed": seed, "steps": steps}, ("rho", "gain")) for seed in seeds],
+                         "R-learning")  # fmt: skip
+    return {"rho": mean_interval([r["rho"] for r in runs]),
+            "greedy_policy_gain": mean_interval([r["gain"] for r in runs]), "steps": steps}  # fmt: skip
+
+
+def probe_unit(steps: int) -> dict[str, Any]:
+    """The diagnostic learner (α = 1/n^0.6, seed 0) on the §3.3.1 world: its grade."""
+    model = PooleGridWorld()
+    v_star, q_star = value_iteration(model, GAMMA)
+    probe = QLearning(PooleGridWorld(), alpha=VisitCountStepSize(0.6), gamma=GAMMA,
+                      exploration=EpsilonGreedy(EPSILON), seed=0).learn(steps)  # fmt: skip
+    return grade(model, probe.q_table, v_star, greedy_policy(q_star, atol=1e-6))
 
 
 @reproduction(
@@ -153,9 +179,7 @@ def run(ctx: ReproContext) -> Findings:
         np.max(np.abs(policy_iteration(thesis["model"], GAMMA)[0] - thesis["v_star"]))
     )
     # Diagnostic: the same learner with α = 1/n^0.6, to tell a slow step size from a wrong model.
-    probe = QLearning(PooleGridWorld(), alpha=VisitCountStepSize(0.6), gamma=GAMMA,
-                      exploration=EpsilonGreedy(EPSILON), seed=0).learn(THESIS_STEPS)  # fmt: skip
-    probe_grade = grade(thesis["model"], probe.q_table, thesis["v_star"], thesis["optimal"])
+    (probe_grade,) = ctx.run_units([Unit(probe_unit, {"steps": THESIS_STEPS}, ("suboptimal_states",))], "diagnostic")
     metrics["diagnostic_alpha_n_pow_0_6_suboptimal_states"] = probe_grade["suboptimal_states"]
     metrics["diagnostic_alpha_n_pow_0_6_max_value_loss"] = probe_grade["max_value_loss"]
     gain, _, _ = relative_value_iteration(thesis["model"])

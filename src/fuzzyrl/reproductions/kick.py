@@ -63,6 +63,7 @@ from fuzzyrl.reproductions.base import (
     stack_curves,
 )
 from fuzzyrl.reproductions.intervals import Interval, fmt_ci, mean_ci
+from fuzzyrl.reproductions.units import Unit
 from fuzzyrl.rewards import FuzzyReward, FuzzyRewardWrapper
 
 CONFIGS = {  # label: (learner, reward, temperature)
@@ -177,6 +178,32 @@ def train(config: str, seed: int, episodes: int) -> Run:
     return Run(np.array([c[1] for c in curve]), np.array([c[0] for c in curve]), rec)
 
 
+def train_unit(config: str, seed: int, episodes: int) -> dict[str, Any]:
+    """One seed of one configuration (a reproduction unit): :func:`train`'s curves and records."""
+    r = train(config, seed, episodes)
+    return {"greedy_success": r.greedy_success, "greedy_speed": r.greedy_speed, "success": r.recorder.success,
+            "rho": r.recorder.rho, "r_value": r.recorder.r_value}  # fmt: skip
+
+
+@dataclass
+class Records:
+    """A stored unit's per-episode records, as :class:`KickRecorder` names them."""
+
+    success: list[float]
+    rho: list[float]
+    r_value: list[float]
+
+
+def _stored_run(d: dict[str, Any]) -> Run:
+    return Run(np.asarray(d["greedy_success"], dtype=np.float64), np.asarray(d["greedy_speed"], dtype=np.float64),
+               Records(d["success"], d["rho"], d["r_value"]))  # type: ignore[arg-type]  # fmt: skip
+
+
+def match_series_unit(plan: str, seed: int, matches: int, practice: int) -> list[int]:
+    """One seed of :func:`match_series` against the ``plan`` expert (a reproduction unit)."""
+    return match_series(ExpertKicker(plan), seed, matches, practice, KickGame())
+
+
 def match_series(expert: ExpertKicker, seed: int, matches: int, practice: int, game: KickGame) -> list[int]:
     """Fig. 5 (our reading): goal differences of a team whose table starts as ``expert``'s
     policy and learns ``practice`` episodes after each match, against ``expert``."""
@@ -221,8 +248,10 @@ def run(ctx: ReproContext) -> Findings:
     matches, practice = ctx.budget((30, 20), (100, 50))
     metrics: dict[str, Any] = {"episodes": episodes, "runs": len(seeds), **reward_optima()}
     runs: dict[str, list[Run]] = {}
-    for config in ctx.track(list(CONFIGS), "training"):
-        runs[config] = [train(config, s, episodes) for s in seeds]
+    trained = iter(ctx.run_units([Unit(train_unit, {"config": c, "seed": s, "episodes": episodes}, ("rho",))
+                                  for c in CONFIGS for s in seeds], "training"))  # fmt: skip
+    for config in CONFIGS:
+        runs[config] = [_stored_run(next(trained)) for _ in seeds]
         metrics[f"kick_auc_{config}"] = list(mean_ci([r.auc for r in runs[config]]))
         metrics[f"kick_auc_{config}_per_seed"] = [r.auc for r in runs[config]]
         metrics[f"kick_final_success_{config}"] = list(mean_ci([r.greedy_success[-1] for r in runs[config]]))
@@ -263,9 +292,12 @@ def run(ctx: ReproContext) -> Findings:
     game = KickGame()
     fifth = max(matches // 5, 1)
     series = {}
-    for plan in ctx.track(["direct", "two_kick"], "match series"):
-        expert = ExpertKicker(plan)
-        gd = np.array([match_series(expert, s, matches, practice, game) for s in seeds], dtype=np.float64)
+    plans = ["direct", "two_kick"]
+    played = iter(ctx.run_units([Unit(match_series_unit, {"plan": p, "seed": s, "matches": matches,
+                                                          "practice": practice}) for p in plans for s in seeds],
+                                "match series"))  # fmt: skip
+    for plan in plans:
+        gd = np.array([next(played) for _ in seeds], dtype=np.float64)
         series[plan] = gd
         metrics[f"goal_difference_vs_{plan}_early"] = list(mean_ci(gd[:, :fifth].mean(axis=1)))
         metrics[f"goal_difference_vs_{plan}_late"] = list(mean_ci(gd[:, -fifth:].mean(axis=1)))

@@ -56,6 +56,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import Interval, above, median_ci
 from fuzzyrl.reproductions.robot_common import GOAL_TEST_STARTS, GreedySuccess, path_figure, plateau_episode, rollout
+from fuzzyrl.reproductions.units import Unit
 
 SETS = ((9, 3), (11, 3), (13, 3), (19, 5))
 PAPER_EPISODES = {(9, 3): 3260, (11, 3): 4100, (13, 3): 6200, (19, 5): 8950}
@@ -282,6 +283,34 @@ def train_and_evaluate(n_states: int, n_actions: int, seed: int, episodes: int, 
     return Table1Run(agent, learned, test(agent.q_table.argmax(axis=1), _greedy(agent)), np.asarray(per_step))
 
 
+def table1_unit(n_states: int, n_actions: int, seed: int, episodes: int, exploration: str = "epsilon",
+                until_learned: bool = False, world: dict[str, Any] | None = None) -> dict[str, Any]:
+    """One seed of :func:`train_and_evaluate` as a reproduction unit: its figures and Q-table."""
+    r = train_and_evaluate(n_states, n_actions, seed, episodes, exploration, until_learned, **(world or {}))
+    return {"greedy_episodes": r.greedy_episodes, "final_success": r.final_success,
+            "reward_per_step": r.reward_per_step, "q_table": r.agent.q_table}  # fmt: skip
+
+
+@dataclass
+class StoredRun:
+    """A :func:`table1_unit`'s result, as the analysis reads it."""
+
+    greedy_episodes: float
+    final_success: float
+    reward_per_step: np.ndarray
+    q_table: np.ndarray
+
+    @classmethod
+    def of(cls, d: dict[str, Any]) -> StoredRun:
+        arr = np.asarray
+        return cls(float(d["greedy_episodes"]), float(d["final_success"]),
+                   arr(d["reward_per_step"], dtype=np.float64), arr(d["q_table"], dtype=np.float64))  # fmt: skip
+
+    @property
+    def on_policy_episodes(self) -> float:
+        return plateau_episode(self.reward_per_step)
+
+
 def _greedy(agent: QLearning) -> Any:
     return lambda obs: int(np.argmax(agent.q_table[int(obs)]))
 
@@ -306,20 +335,26 @@ def run(ctx: ReproContext) -> Findings:
     episodes = ctx.budget(100, 2000)
     metrics: dict[str, Any] = {"runs": len(seeds), "episodes": episodes, "decay_k": DECAY_K}
     cis: dict[str, list[Interval]] = {}
-    main: dict[str, list[Table1Run]] = {}
-    for kind in ("epsilon", "decaying"):
-        for ns, na in ctx.track(list(SETS), f"state/action sets, {kind} exploration"):
-            runs = [train_and_evaluate(ns, na, s, episodes, kind) for s in seeds]
-            if kind == "epsilon":
-                main[f"{ns}x{na}"] = runs
-            for crit in ("greedy", "on_policy"):
-                ci = median_ci([getattr(r, f"{crit}_episodes") for r in runs])
-                cis.setdefault(f"{crit}_{kind}", []).append(ci)
-                metrics[f"episodes_to_learn_{crit}_{kind}_{ns}x{na}"] = [getattr(r, f"{crit}_episodes") for r in runs]
+    main: dict[str, list[StoredRun]] = {}
+    grid = [(kind, ns, na) for kind in ("epsilon", "decaying") for ns, na in SETS]
+    sens_grid = [(label, ns, na) for label in SENSITIVITY for ns, na in SETS]
+    units = [Unit(table1_unit, {"n_states": ns, "n_actions": na, "seed": s, "episodes": episodes,
+                                "exploration": kind}, ("greedy_episodes",)) for kind, ns, na in grid for s in seeds]
+    units += [Unit(table1_unit, {"n_states": ns, "n_actions": na, "seed": s, "episodes": episodes,
+                                 "exploration": "epsilon", "until_learned": True, "world": SENSITIVITY[label]},
+                   ("greedy_episodes",)) for label, ns, na in sens_grid for s in sens_seeds]  # fmt: skip
+    done = iter([StoredRun.of(d) for d in ctx.run_units(units, "seeds of the state/action sets")])
+    for kind, ns, na in grid:
+        runs = [next(done) for _ in seeds]
+        if kind == "epsilon":
+            main[f"{ns}x{na}"] = runs
+        for crit in ("greedy", "on_policy"):
+            ci = median_ci([getattr(r, f"{crit}_episodes") for r in runs])
+            cis.setdefault(f"{crit}_{kind}", []).append(ci)
+            metrics[f"episodes_to_learn_{crit}_{kind}_{ns}x{na}"] = [getattr(r, f"{crit}_episodes") for r in runs]
     sens: dict[str, list[Interval]] = {}
-    for label, world in ctx.track(list(SENSITIVITY.items()), "sensitivity"):
-        sens[label] = [median_ci([train_and_evaluate(ns, na, s, episodes, "epsilon", True, **world).greedy_episodes
-                                  for s in sens_seeds]) for ns, na in SETS]
+    for label, _, _ in sens_grid:
+        sens.setdefault(label, []).append(median_ci([next(done).greedy_episodes for _ in sens_seeds]))
     greedy = cis["greedy_epsilon"]
     metrics["table1_median_episodes"] = [c[0] for c in greedy]
     metrics["table1_ci95"] = [[c[1], c[2]] for c in greedy]
@@ -371,7 +406,7 @@ def run(ctx: ReproContext) -> Findings:
     return Findings(metrics, comparisons, notes)
 
 
-def _pictures(ctx: ReproContext, main: dict[str, list[Table1Run]], episodes: int) -> None:
+def _pictures(ctx: ReproContext, main: dict[str, list[StoredRun]], episodes: int) -> None:
     x = np.arange(0, episodes + 1)
     learned = {k: np.array([[float(r.greedy_episodes <= e) for e in x] for r in v]) for k, v in main.items()}
     reward = {k: np.array([r.reward_per_step for r in v]) for k, v in main.items()}
@@ -383,7 +418,8 @@ def _pictures(ctx: ReproContext, main: dict[str, list[Table1Run]], episodes: int
     plot_curves(reward, ctx.figure_path("reward_per_step.png"), x=x[1:], xlabel="episode", smooth=10,
                 ylabel="mean reward per step", title="Average reinforcement per episode (Fig. 2)")
     env = RobotGoalSeekingDiscrete(9, 3)
-    agent = main["9x3"][0].agent
-    runs_after = [rollout(env, _greedy(agent), p, max_steps=MAX_STEPS) for p in GOAL_TEST_STARTS[::4]]
+    q = main["9x3"][0].q_table
+    runs_after = [rollout(env, lambda obs: int(np.argmax(q[int(obs)])), p, max_steps=MAX_STEPS)
+                  for p in GOAL_TEST_STARTS[::4]]
     path_figure([(env, runs_after, f"greedy paths after {episodes} episodes (9 states, 3 actions)")],
                 ctx.figure_path("paths.png"))

@@ -27,10 +27,7 @@ single runs are compared with a prediction interval of one of our runs
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import math
-import multiprocessing as mp
-import os
 import time
 from typing import Any
 
@@ -43,6 +40,7 @@ from fuzzyrl.envs.soccer.params import SoccerParams
 from fuzzyrl.experiments.plots import figure_axes
 from fuzzyrl.experiments.store import save_figure
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
+from fuzzyrl.reproductions.units import Unit
 from fuzzyrl.reproductions.verdicts import check, direction, equivalence, similar, single_run, t_quantile
 
 WINDOW = 15
@@ -308,10 +306,9 @@ MACRO_TEXT = {
 }  # fmt: skip
 
 
-def _job(spec: tuple[str, str, int, int]) -> dict[str, Any]:
+def _job(sem: str, name: str, seed: int, goals: int) -> dict[str, Any]:
     """One long match of a condition: (semantics, condition, seed, goals) → scorers, ticks and
     (learners) the state counts and tables."""
-    sem, name, seed, goals = spec
     t0, c0 = time.perf_counter(), time.process_time()
     m: ScriptedMatch | LearnerMatch
     if name.startswith("random_"):
@@ -347,21 +344,11 @@ def _long_job(seed: int, goals: int) -> dict[str, Any]:
             "per15_curve": window_ratios(lm.scorers).tolist()}  # fmt: skip
 
 
-def _map(pool: cf.ProcessPoolExecutor | None, fn: Any, specs: list[Any], ctx: ReproContext, label: str) -> list[Any]:
-    """``fn`` over ``specs`` in order, in ``pool``'s processes (or here), with a progress bar;
-    every job seeds its own match, so the results do not depend on the pool."""
-    if pool is None:
-        return [fn(spec) for spec in ctx.track(specs, label)]
-    futures = [pool.submit(fn, spec) for spec in specs]
-    return [f.result() for f in ctx.track(futures, label)]
-
-
-def _eval_job(spec: tuple[str, str, int, int, np.ndarray, float]) -> dict[str, Any]:
+def _eval_job(sem: str, name: str, seed: int, goals: int, table: list[int], eps: float) -> dict[str, Any]:
     """A learned greedy table (ε-exploring) against the scripted team: its goals' scorers."""
-    sem, name, seed, goals, table, eps = spec
     c0 = time.process_time()
-    e = ScriptedMatch(dp.table_policy(table, epsilon=eps, actions=4 if name == "learner4" else 128),
-                      10_000 + seed, sem)  # fmt: skip
+    policy = dp.table_policy(np.asarray(table, dtype=np.int64), epsilon=eps, actions=4 if name == "learner4" else 128)
+    e = ScriptedMatch(policy, 10_000 + seed, sem)
     play(e, goals)
     return {"scorers": e.scorers, "cpu": time.process_time() - c0}
 
@@ -385,35 +372,34 @@ def run(ctx: ReproContext) -> Findings:
     # the scripted handler never goes through act(): default vs default is the same match under both
     specs = [("fuzzyrl", "default", s, goals) for s in seeds]
     specs += [(sem, name, s, goals) for sem in SEMANTICS for name in per_sem for s in seeds]
-    t_start, cpu_start = time.perf_counter(), time.process_time()
-    workers = ctx.budget(1, min(2, os.cpu_count() or 1))
-    pool = cf.ProcessPoolExecutor(workers, mp.get_context("spawn")) if workers > 1 else None
-    try:
-        long_future = pool.submit(_long_job, seeds[0], long_goals) if pool and long_goals else None
-        outs = _map(pool, _job, specs, ctx, f"matches of {goals} goals ({len(seeds)} seeds, {workers} processes)")
-        results: dict[tuple[str, str], list[dict[str, Any]]] = {}
-        for spec, out in zip(specs, outs, strict=True):
-            if out["stopped"]:
-                ctx.log(f"{spec[0]}/{spec[1]}, seed {spec[2]}: {out['stopped']}")
-            results.setdefault((spec[0], spec[1]), []).append(out)
-        for sem in SEMANTICS:
-            results[(sem, "default")] = results[("fuzzyrl", "default")]
-        evals = [(sem, name, seed, eval_goals, r["greedy"], eps) for sem in SEMANTICS
-                 for name in ("learner4", "learner128") for eps in (0.0, 0.1)
-                 for seed, r in zip(seeds, results[(sem, name)], strict=True)]  # fmt: skip
-        eval_out = _map(pool, _eval_job, evals, ctx, f"greedy tables, {eval_goals} goals each")
-        greedy: dict[str, list[float]] = {}
-        for (sem, name, _, _, _, eps), sc in zip(evals, eval_out, strict=True):
-            greedy.setdefault(f"{sem}/{name}_greedy_eps{eps:g}", []).append(overall_ratio(sc["scorers"]))
-        long_run: dict[str, Any] = {}
-        if long_goals:
-            long_run = long_future.result() if long_future is not None else _long_job(seeds[0], long_goals)
-        # the worker processes' CPU time (this process's own is counted by process_time below)
-        cpu_workers = sum(o["cpu"] for o in [*outs, *eval_out]) + float(long_run.get("cpu", 0.0)) if pool else 0.0
-    finally:
-        if pool is not None:
-            pool.shutdown()
-    wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start + cpu_workers
+    t_start = time.perf_counter()
+    workers = ctx.budget(1, 2)  # without --executor/--workers: --full plays two matches at a time
+    # each match (and the long run) is a unit: a worker, a node or a stored result gives the same numbers
+    units = [Unit(_job, dict(zip(("sem", "name", "seed", "goals"), spec, strict=True)), ("scorers", "stopped"))
+             for spec in specs]  # fmt: skip
+    if long_goals:
+        units.insert(0, Unit(_long_job, {"seed": seeds[0], "goals": long_goals}, ("ratio_all",)))  # longest first
+    outs = ctx.run_units(units, f"matches of {goals} goals ({len(seeds)} seeds)", workers)
+    long_run: dict[str, Any] = outs.pop(0) if long_goals else {}
+    results: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for spec, out in zip(specs, outs, strict=True):
+        if out["stopped"]:
+            ctx.log(f"{spec[0]}/{spec[1]}, seed {spec[2]}: {out['stopped']}")
+        results.setdefault((spec[0], spec[1]), []).append(out)
+    for sem in SEMANTICS:
+        results[(sem, "default")] = results[("fuzzyrl", "default")]
+    evals = [(sem, name, seed, eval_goals, r["greedy"], eps) for sem in SEMANTICS
+             for name in ("learner4", "learner128") for eps in (0.0, 0.1)
+             for seed, r in zip(seeds, results[(sem, name)], strict=True)]  # fmt: skip
+    eval_out = ctx.run_units([Unit(_eval_job, dict(zip(("sem", "name", "seed", "goals", "table", "eps"), e,
+                                                       strict=True)), ("scorers",)) for e in evals],
+                             f"greedy tables, {eval_goals} goals each", workers)  # fmt: skip
+    greedy: dict[str, list[float]] = {}
+    for (sem, name, _, _, _, eps), sc in zip(evals, eval_out, strict=True):
+        greedy.setdefault(f"{sem}/{name}_greedy_eps{eps:g}", []).append(overall_ratio(sc["scorers"]))
+    # the matches' own CPU time, wherever (and whenever, for reused units) they ran
+    wall = time.perf_counter() - t_start
+    cpu = sum(o["cpu"] for o in [*outs, *eval_out]) + float(long_run.get("cpu", 0.0))
 
     # ---------------------------------------------------------------- metrics
     stopped = {f"{k[0]}/{k[1]}/{seeds[j]}": r["stopped"] for k, rs in results.items() for j, r in enumerate(rs)
@@ -486,7 +472,7 @@ def run(ctx: ReproContext) -> Findings:
     for sem in SEMANTICS:
         for name in ("learner4", "learner128"):
             r0 = results[(sem, name)][0]
-            save_learner_tables(ctx.out_dir / f"{name}_{sem}_seed{seeds[0]}.zip", r0["q_tables"],
+            save_learner_tables(ctx.out_dir / f"{name}_{sem}_seed{seeds[0]}.zip", np.asarray(r0["q_tables"]),
                                 actions=4 if name == "learner4" else 128, act_semantics=sem, team=0,
                                 note=f"reproduce soccer: {name}, seed {seeds[0]}, {goals} goals")  # fmt: skip
 

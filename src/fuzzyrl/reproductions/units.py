@@ -1,0 +1,243 @@
+"""A reproduction's units of work: declared, run by the platform's executors, stored, reused.
+
+A reproduction declares its work as :class:`Unit` values — a module-level function and a
+JSON-able keyword dict (a seed, a condition, a budget) — and hands them to
+:meth:`fuzzyrl.reproductions.base.ReproContext.run_units`; what it does with the results
+(tables, verdicts, figures) is its analysis.  Each unit seeds its own generators from its
+keywords, so its result does not depend on the process, the node or the order it ran in.
+
+Each finished unit is written atomically to ``OUT/NAME/units/KEY.json``, ``KEY`` a hash of
+the reproduction, the function, its keywords, the unit format, the fuzzyrl version and the
+source of the function's module.  ``fuzzyrl reproduce NAME --resume`` reuses every stored
+unit whose key is still wanted (after ``kill -9``, or after a change that altered some
+keywords: only the units whose key changed run again); without ``--resume`` every unit runs.
+A stored unit is untrusted input: it must be a bounded regular file of strict JSON holding
+its own key, a digest of its result that matches, and the keys the unit declared
+(``expect``); one that fails is run again with a warning naming it.
+
+Results reach the analysis as decoded JSON (lists for arrays, floats for NumPy scalars;
+non-finite floats kept), whether fresh or reused, so both give the same ``results.json``.
+``OUT/NAME/units.json`` lists the keys declared so far (``fuzzyrl results`` counts them).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import math
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fuzzyrl.errors import SaveFileError
+from fuzzyrl.savefile import atomic_write_bytes, parse_json, read_regular_file
+
+#: bump when a unit file's layout or the encoding of results changes
+UNIT_FORMAT = 1
+UNITS = "units"
+MANIFEST = "units.json"
+#: the largest stored unit the reader accepts
+MAX_UNIT_BYTES = 256 * 2**20
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One unit of work: ``fn(**kwargs)``; ``fn`` must be a module-level function (a worker
+    imports it by name); ``expect`` names keys its (dict) result must hold."""
+
+    fn: Callable[..., Any]
+    kwargs: Mapping[str, Any]
+    expect: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class UnitTask:
+    """What a worker receives: the function by name, the encoded keywords, where to write."""
+
+    module: str
+    function: str
+    kwargs: dict[str, Any]
+    key: str
+    path: str | None = None
+    parent_pid: int | None = None  # a pool worker stops if the driver dies (see the executors)
+    run_id: str = ""
+
+
+def encode(obj: Any) -> Any:
+    """``obj`` as JSON data: arrays and tuples as lists, NumPy scalars as Python numbers,
+    non-finite floats as ``{"__float__": "inf"}`` (decoded back by :func:`decode`)."""
+    if isinstance(obj, Mapping):
+        return {str(k): encode(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [encode(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return encode(obj.tolist())
+    if isinstance(obj, np.generic):
+        return encode(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return {"__float__": repr(obj)}
+    if obj is None or isinstance(obj, bool | int | float | str):
+        return obj
+    raise TypeError(f"a unit's keywords and result must be JSON data; got a {type(obj).__name__}")
+
+
+def decode(obj: Any) -> Any:
+    """The inverse of :func:`encode` (lists stay lists)."""
+    if isinstance(obj, dict):
+        if obj.keys() == {"__float__"} and obj["__float__"] in ("inf", "-inf", "nan"):
+            return float(obj["__float__"])
+        return {k: decode(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [decode(v) for v in obj]
+    return obj
+
+
+def _dumps(obj: Any, sort: bool = False) -> str:
+    """Compact strict JSON; a result keeps its keys' order (the analysis may iterate them)."""
+    return json.dumps(obj, sort_keys=sort, separators=(",", ":"), allow_nan=False)
+
+
+def _source_digest(module: str) -> str:
+    mod = sys.modules.get(module) or importlib.import_module(module)
+    path = getattr(mod, "__file__", None)
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else ""
+
+
+def unit_key(reproduction: str, unit: Unit) -> str:
+    """The hash a unit is stored and reused under."""
+    from fuzzyrl import __version__
+
+    fn = unit.fn
+    doc = {"reproduction": reproduction, "function": f"{fn.__module__}:{fn.__qualname__}",
+           "kwargs": encode(unit.kwargs), "format": UNIT_FORMAT, "version": __version__,
+           "source": _source_digest(fn.__module__)}  # fmt: skip
+    return hashlib.sha256(_dumps(doc, sort=True).encode()).hexdigest()[:32]
+
+
+def _document(task: UnitTask, result: Any) -> dict[str, Any]:
+    text = _dumps(result)
+    return {"format": UNIT_FORMAT, "key": task.key, "function": f"{task.module}:{task.function}",
+            "kwargs": task.kwargs, "digest": hashlib.sha256(text.encode()).hexdigest(), "result": result}  # fmt: skip
+
+
+def write_unit(path: str | Path, doc: dict[str, Any]) -> None:
+    atomic_write_bytes(path, (_dumps(doc) + "\n").encode())
+
+
+def run_unit(task: UnitTask, progress: Any = None) -> dict[str, Any]:
+    """Run one unit (in any process) and, given a path, store it; returns the stored document."""
+    fn = getattr(importlib.import_module(task.module), task.function)
+    doc = _document(task, encode(fn(**decode(task.kwargs))))
+    if task.path is not None:
+        write_unit(task.path, doc)
+    return doc
+
+
+def read_unit(path: Path, key: str, expect: Sequence[str] = ()) -> Any:
+    """The decoded result stored at ``path`` for ``key``; SaveFileError if the file is damaged,
+    holds another key, or lacks the declared keys.  A missing file is FileNotFoundError."""
+    doc = parse_json(read_regular_file(path, MAX_UNIT_BYTES, "unit result"), str(path))
+    if not isinstance(doc, dict) or doc.get("format") != UNIT_FORMAT:
+        raise SaveFileError(f"{path}: not a unit result of format {UNIT_FORMAT}")
+    if doc.get("key") != key:
+        raise SaveFileError(f"{path}: holds key {doc.get('key')!r}, not {key!r}")
+    if "result" not in doc or doc.get("digest") != hashlib.sha256(_dumps(doc["result"]).encode()).hexdigest():
+        raise SaveFileError(f"{path}: the result does not match its digest")
+    result = doc["result"]
+    missing = [k for k in expect if not isinstance(result, dict) or k not in result]
+    if missing:
+        raise SaveFileError(f"{path}: the result lacks {missing}")
+    return decode(result)
+
+
+@dataclass
+class UnitBook:
+    """The units of one reproduction run: where they are stored, which are reused, counts."""
+
+    name: str
+    folder: Path
+    budget: str = "quick"
+    resume: bool = False
+    executor: Any = None  # a fuzzyrl.experiments.executors executor; None: this process
+    keys: list[str] = field(default_factory=list)
+    reused: int = 0
+    ran: int = 0
+
+    def run(self, units: Sequence[Unit], track: Callable[[list[Any], str], Any] | None = None,
+            label: str = "units") -> list[Any]:  # fmt: skip
+        """Every unit's decoded result, in order: stored ones reused (with ``resume``), the
+        others run on the executor (or here) and stored as each finishes."""
+        store = self.folder / UNITS
+        tasks: list[UnitTask] = []
+        out: list[Any] = [None] * len(units)
+        todo: list[int] = []
+        for i, u in enumerate(units):
+            key = unit_key(self.name, u)
+            self.keys.append(key)
+            path = store / f"{key}.json"
+            if self.resume and (path.exists() or path.is_symlink()):
+                try:
+                    out[i] = read_unit(path, key, u.expect)
+                    self.reused += 1
+                    continue
+                except (OSError, SaveFileError) as exc:
+                    print(f"fuzzyrl reproduce {self.name}: stored unit {key} is damaged, running it again: {exc}",
+                          file=sys.stderr, flush=True)  # fmt: skip
+            todo.append(i)
+            tasks.append(UnitTask(u.fn.__module__, u.fn.__qualname__, encode(u.kwargs), key, str(path),
+                                  run_id=f"{self.name}/{key}"))  # fmt: skip
+        self.write_manifest()
+        if tasks:
+            store.mkdir(parents=True, exist_ok=True)
+            if self.executor is None:
+                items = track(tasks, label) if track is not None else tasks
+                docs = [run_unit(t) for t in items]
+            else:
+                docs = self.executor.run(tasks, call=run_unit)
+            for i, t, doc in zip(todo, tasks, docs, strict=True):
+                write_unit(t.path or "", doc)  # a worker on another node wrote to its own disk
+                out[i] = decode(doc["result"])
+            self.ran += len(tasks)
+        return out
+
+    def write_manifest(self) -> None:
+        from fuzzyrl.experiments import store
+
+        store.write_json(self.folder / MANIFEST, {"reproduction": self.name, "budget": self.budget,
+                                                   "format": UNIT_FORMAT, "keys": self.keys})  # fmt: skip
+
+    def clear(self) -> None:
+        """Remove the stored units (a run without ``--resume`` starts afresh)."""
+        store = self.folder / UNITS
+        if store.is_dir() and not store.is_symlink():
+            for p in store.glob("*.json"):
+                p.unlink()
+
+
+def read_manifest(folder: Path) -> dict[str, Any] | None:
+    """``folder``'s checked ``units.json`` (reproduction, budget, keys); None if missing or damaged."""
+    try:
+        doc = parse_json(read_regular_file(folder / MANIFEST, MAX_UNIT_BYTES, "manifest"), str(folder / MANIFEST))
+    except (OSError, SaveFileError):
+        return None
+    if not isinstance(doc, dict) or not isinstance(doc.get("reproduction"), str) or not isinstance(
+            doc.get("budget"), str):  # fmt: skip
+        return None
+    keys = doc.get("keys")
+    if not isinstance(keys, list) or not all(isinstance(k, str) and k.isalnum() for k in keys):
+        return None
+    return doc
+
+
+def units_done(folder: Path) -> tuple[int, int] | None:
+    """(stored, declared) units of the run in ``folder``; None without a readable manifest."""
+    doc = read_manifest(folder)
+    if doc is None:
+        return None
+    keys = set(doc["keys"])
+    return sum(1 for k in keys if (folder / UNITS / f"{k}.json").is_file()), len(keys)
