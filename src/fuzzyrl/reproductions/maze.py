@@ -28,6 +28,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, ComparisonKind, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci, mean_interval
 from fuzzyrl.reproductions.pictures import policy_figure
+from fuzzyrl.reproductions.units import Unit
 
 ALPHA, GAMMA, EPSILON = 0.5, 0.9, 0.1
 SURVEY_GAMMA = 0.5  # the worked example halves the value at each step back
@@ -62,6 +63,21 @@ def fraction_optimal(env: MazeWorld, q: np.ndarray, ok: np.ndarray) -> float:
     return float(ok[env.free_states, best].mean())
 
 
+def maze_unit(scheme: str, gamma: float, seed: int, total: int, every: int) -> dict[str, Any]:
+    """One seed of Q-learning under one reward scheme (a reproduction unit): the fraction of
+    optimal greedy moves every ``every`` steps, the first step from which it stayed 1, the table."""
+    ok = optimal_moves(MazeWorld())
+    env = MazeWorld(reward_scheme=scheme)
+    agent = QLearning(env, alpha=ALPHA, gamma=gamma, exploration=EpsilonGreedy(EPSILON), seed=seed)
+    curve, first = [], None
+    for _ in range(every, total + 1, every):
+        agent.learn(every)
+        frac = fraction_optimal(env, agent.q_table, ok)
+        curve.append(frac)
+        first = (agent.num_timesteps if first is None else first) if frac == 1.0 else None
+    return {"curve": curve, "first": first, "q_table": agent.q_table}
+
+
 @reproduction(
     "maze",
     "Maze world: delayed vs immediate reinforcement",
@@ -72,25 +88,17 @@ def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(20, 100)
     total, every = ctx.budget((40_000, 500), (200_000, 1_000))
     checkpoints = np.arange(every, total + 1, every)
-    ok = optimal_moves(MazeWorld())
     curves: dict[str, np.ndarray] = {}
     learned: dict[str, int | None] = {}
     last_q: dict[str, np.ndarray] = {}
     metrics: dict[str, Any] = {"runs": n_runs, "steps": total}
-    for key, scheme, gamma in ctx.track(list(CONFIGS), "reward schemes"):
-        runs, firsts = [], []
-        for seed in seeds_for(n_runs):
-            env = MazeWorld(reward_scheme=scheme)
-            agent = QLearning(env, alpha=ALPHA, gamma=gamma, exploration=EpsilonGreedy(EPSILON), seed=seed)
-            curve, first = [], None
-            for _ in checkpoints:
-                agent.learn(every)
-                frac = fraction_optimal(env, agent.q_table, ok)
-                curve.append(frac)
-                first = (agent.num_timesteps if first is None else first) if frac == 1.0 else None
-            runs.append(curve)
-            firsts.append(first)
-            last_q[key] = agent.q_table
+    done = iter(ctx.run_units([Unit(maze_unit, {"scheme": scheme, "gamma": gamma, "seed": seed, "total": total,
+                                                "every": every}, ("curve", "first"))
+                               for _, scheme, gamma in CONFIGS for seed in seeds_for(n_runs)], "reward schemes"))
+    for key, _, _ in CONFIGS:
+        stored = [next(done) for _ in range(n_runs)]
+        runs, firsts = [r["curve"] for r in stored], [r["first"] for r in stored]
+        last_q[key] = np.asarray(stored[-1]["q_table"], dtype=np.float64)
         curves[key] = np.asarray(runs)
         mean_curve = curves[key].mean(axis=0)
         metrics[f"{key}_mean_fraction_optimal_per_run"] = mean_interval(curves[key].mean(axis=1))

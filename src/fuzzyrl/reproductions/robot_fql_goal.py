@@ -36,6 +36,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import Interval, median_ci
 from fuzzyrl.reproductions.robot_common import GOAL_TEST_STARTS, GreedySuccess, path_figure, rollout
+from fuzzyrl.reproductions.units import Unit
 
 ALPHA, GAMMA, EPSILON = 0.1, 0.9, 0.1
 MAX_STEPS, TEST_STEPS = 300, 150
@@ -93,6 +94,27 @@ def train(kind: str, seed: int, episodes: int) -> GoalRun:
     return GoalRun(agent, learned, before, test(greedy_key(agent), greedy(agent)))
 
 
+def goal_unit(kind: str, seed: int, episodes: int) -> dict[str, Any]:
+    """One seed of :func:`train` (a reproduction unit): its figures, per-episode returns and
+    lengths, and the learned values (the Q-table, or each rule's candidate q)."""
+    r = train(kind, seed, episodes)
+    q = r.agent.q_table if kind == "qlearning" else r.agent.q
+    return {"episodes_to_learn": r.episodes_to_learn, "success_before": r.success_before,
+            "success_final": r.success_final, "returns": list(r.agent.episode_returns),
+            "lengths": list(r.agent.episode_lengths), "q": q}  # fmt: skip
+
+
+def restored(kind: str, seed: int, q: Any) -> Any:
+    """A fresh learner of ``kind`` holding the learned values ``q`` of a :func:`goal_unit`."""
+    agent = make_learner(kind, seed)
+    if kind == "qlearning":
+        agent.q_table[...] = np.asarray(q, dtype=np.float64)
+    else:
+        for dst, src in zip(agent.q, q, strict=True):
+            dst[...] = np.asarray(src, dtype=np.float64)
+    return agent
+
+
 def _ci(x: list[float]) -> Interval:
     return float(x[0]), float(x[1]), float(x[2])
 
@@ -111,14 +133,16 @@ def run(ctx: ReproContext) -> Findings:
     seeds = seeds_for(ctx.budget(30, 30))
     episodes = ctx.budget(40, 1000)
     metrics: dict[str, Any] = {"runs": len(seeds), "episodes": episodes}
-    runs: dict[str, list[GoalRun]] = {}
-    for kind in ctx.track(list(LABELS), "learners"):
-        runs[kind] = [train(kind, s, episodes) for s in seeds]
-        metrics[f"{kind}_episodes_to_learn"] = [r.episodes_to_learn for r in runs[kind]]
+    runs: dict[str, list[dict[str, Any]]] = {}
+    done = iter(ctx.run_units([Unit(goal_unit, {"kind": k, "seed": s, "episodes": episodes}, ("episodes_to_learn",))
+                               for k in LABELS for s in seeds], "learners"))  # fmt: skip
+    for kind in LABELS:
+        runs[kind] = [next(done) for _ in seeds]
+        metrics[f"{kind}_episodes_to_learn"] = [r["episodes_to_learn"] for r in runs[kind]]
         metrics[f"{kind}_episodes_to_learn_median_ci"] = list(median_ci(metrics[f"{kind}_episodes_to_learn"]))
-        metrics[f"{kind}_success_before"] = float(np.mean([r.success_before for r in runs[kind]]))
-        metrics[f"{kind}_success_final"] = float(np.mean([r.success_final for r in runs[kind]]))
-    reward = {k: np.array([np.asarray(r.agent.episode_returns) / np.maximum(r.agent.episode_lengths, 1)
+        metrics[f"{kind}_success_before"] = float(np.mean([r["success_before"] for r in runs[kind]]))
+        metrics[f"{kind}_success_final"] = float(np.mean([r["success_final"] for r in runs[kind]]))
+    reward = {k: np.array([np.asarray(r["returns"]) / np.maximum(r["lengths"], 1)
                            for r in v]) for k, v in runs.items()}
     for k, v in reward.items():
         metrics[f"{k}_reward_per_step_first10"] = float(v[:, :10].mean())
@@ -130,8 +154,10 @@ def run(ctx: ReproContext) -> Findings:
     starts = GOAL_TEST_STARTS[::4]
     env = RobotGoalSeeking()
     fresh = make_learner("fql_paper", 0)
-    shown = [(fresh, "FQL (paper's set-up), untrained"), (runs["fql_paper"][0].agent, f"FQL after {episodes} episodes"),
-             (runs["fql_labels"][0].agent, f"FQL, no prior, after {episodes} episodes")]
+    shown = [(fresh, "FQL (paper's set-up), untrained"),
+             (restored("fql_paper", seeds[0], runs["fql_paper"][0]["q"]), f"FQL after {episodes} episodes"),
+             (restored("fql_labels", seeds[0], runs["fql_labels"][0]["q"]),
+              f"FQL, no prior, after {episodes} episodes")]
     panels = [(env, [rollout(env, greedy(a), p, max_steps=MAX_STEPS) for p in starts], title) for a, title in shown]
     path_figure(panels, ctx.figure_path("paths.png"))
     steer = np.concatenate([np.diff(np.unwrap(np.arctan2(*np.diff(r.path, axis=0).T[::-1]))) for r in panels[1][1]])
