@@ -40,6 +40,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci
 from fuzzyrl.reproductions.robot_common import Rollout, outcomes, path_figure, rollout
+from fuzzyrl.reproductions.units import Unit
 
 SHAPES = ("wall_straight", "wall_corner", "wall_room", "wall_curved", "wall_polygon")
 CORNERS = ("wall_corner", "wall_room", "wall_polygon")
@@ -118,12 +119,35 @@ def _contacts_per_run(summary: dict[str, Any]) -> float:
     return float(np.mean([summary[s]["contacts"] for s in SHAPES]))
 
 
-def study(seeds: list[int], episodes: int, n_eval: int, robot: RobotParams | None = None,
+def wall_seed_unit(seed: int, episodes: int, n_eval: int, beam_deg: float | None = None,
+                   terminate_on_collision: bool = False) -> dict[str, Any]:
+    """One FQL controller (a reproduction unit): trained with a beam of ``beam_deg`` degrees
+    (None: the default sensors), its evaluation summary, per-episode returns and lengths, its q."""
+    robot = None if beam_deg is None else beam_params(beam_deg)
+    agent = train(seed, episodes, robot, terminate_on_collision)
+    return {"summary": _summary(evaluate(agent, n_eval, robot)), "returns": list(agent.episode_returns),
+            "lengths": list(agent.episode_lengths), "q": agent.q}  # fmt: skip
+
+
+def restored(seed: int, q: Any) -> FuzzyQLearning:
+    """The controller of a :func:`wall_seed_unit`: a fresh one holding its learned q."""
+    agent = controller(seed, "random")
+    for dst, src in zip(agent.q, q, strict=True):
+        dst[...] = np.asarray(src, dtype=np.float64)
+    return agent
+
+
+def study(ctx: ReproContext, seeds: list[int], episodes: int, n_eval: int, beam_deg: float | None = None,
           terminate_on_collision: bool = False) -> dict[str, Any]:
-    """The hand rules and one FQL controller per seed, evaluated on every shape with ``robot``'s sensors."""
+    """The hand rules and one FQL controller per seed (one unit each), evaluated on every shape
+    with sensors of a beam of ``beam_deg`` degrees (None: the default)."""
+    robot = None if beam_deg is None else beam_params(beam_deg)
     hand = _summary(evaluate(controller(0), n_eval, robot))
-    trained = [train(s, episodes, robot, terminate_on_collision) for s in seeds]
-    after = [_summary(evaluate(a, n_eval, robot)) for a in trained]
+    kw = {"episodes": episodes, "n_eval": n_eval, "beam_deg": beam_deg,
+          "terminate_on_collision": terminate_on_collision}
+    trained = ctx.run_units([Unit(wall_seed_unit, {"seed": s, **kw}, ("summary",)) for s in seeds],
+                            f"seeds, beam {beam_deg}")
+    after = [t["summary"] for t in trained]
     n_runs = len(seeds) * len(SHAPES) * n_eval
     return {
         "trained": trained, "hand_rules": hand, "fql": after,
@@ -165,10 +189,10 @@ def run(ctx: ReproContext) -> Findings:
     seeds = seeds_for(ctx.budget(5, 10))
     episodes = ctx.budget(40, 300)
     n_eval = ctx.budget(6, 20)
-    by_beam = {deg: study(seeds, episodes, n_eval, beam_params(deg)) for deg in ctx.track(list(BEAMS_DEG), "beams")}
+    by_beam: dict[float, dict[str, Any]] = {deg: study(ctx, seeds, episodes, n_eval, deg) for deg in BEAMS_DEG}
     default = default_beam_deg()
-    main = by_beam[default] if default in by_beam else study(seeds, episodes, n_eval)
-    ablation = study(seeds, episodes, n_eval, beam_params(0), terminate_on_collision=True)  # where it mattered
+    main = by_beam[default] if default in by_beam else study(ctx, seeds, episodes, n_eval)
+    ablation = study(ctx, seeds, episodes, n_eval, 0, terminate_on_collision=True)  # where it mattered
     premises = {deg: (b["wall_hand_rules_straight_collisions"] == 0, b["wall_hand_rules_corner_collisions"] > 0)
                 for deg, b in by_beam.items()}
     metrics: dict[str, Any] = {
@@ -185,9 +209,9 @@ def run(ctx: ReproContext) -> Findings:
                                      for d, b in by_beam.items()},
     }
     trained = main["trained"]
-    curves = stack_curves([np.asarray(a.episode_returns) / np.maximum(np.asarray(a.episode_lengths), 1)
+    curves = stack_curves([np.asarray(a["returns"]) / np.maximum(np.asarray(a["lengths"]), 1)
                            for a in trained], episodes)
-    ended = stack_curves([np.asarray(a.episode_returns) / np.maximum(np.asarray(a.episode_lengths), 1)
+    ended = stack_curves([np.asarray(a["returns"]) / np.maximum(np.asarray(a["lengths"]), 1)
                           for a in ablation["trained"]], episodes)
     ctx.write_curve("training_reward_per_step.csv", {"episode": np.arange(1, episodes + 1),
                                                      "fql_mean": curves.mean(axis=0),
@@ -204,7 +228,7 @@ def run(ctx: ReproContext) -> Findings:
         "hand_following": [hand[s]["following"] for s in SHAPES],
         "fql_following": [float(np.mean([a[s]["following"] for a in after])) for s in SHAPES],
     })
-    shown_hand, shown_fql = evaluate(controller(0), 1), evaluate(trained[0], 1)
+    shown_hand, shown_fql = evaluate(controller(0), 1), evaluate(restored(seeds[0], trained[0]["q"]), 1)
     panels = [(RobotWallFollowing(s), shown_hand[s], f"Table III rules: {s}") for s in SHAPES] + \
              [(RobotWallFollowing(s), shown_fql[s], f"after FQL: {s}") for s in SHAPES]
     path_figure(panels, ctx.figure_path("paths.png"), ncols=5)
