@@ -128,3 +128,26 @@ def test_sweep_on_a_two_node_cluster_equals_local(cluster: str, write_config, tm
             assert run_outputs(tmp_path / "ray" / folder) == run_outputs(tmp_path / "local" / folder)
     assert json.loads((tmp_path / "ray" / "t" / index["points"][0]["folder"] / "experiment.json").read_text())[
         "executor"] == "ray"  # fmt: skip
+
+
+def test_a_reproduction_on_a_two_node_cluster_equals_local(cluster: str, tmp_path: Path) -> None:
+    """``fuzzyrl reproduce robot_wall_following`` (fuzzy Q-learning) with its units spread over
+    the two nodes: the results of the run in one process, timings aside."""
+    import re
+
+    def without_timings(doc: Any) -> Any:
+        if isinstance(doc, dict):
+            return {k: without_timings(v) for k, v in doc.items() if not re.search("seconds", k)}
+        return [without_timings(v) for v in doc] if isinstance(doc, list) else doc
+
+    env = cli_env()
+    runs = {}
+    for where, extra in (("local", []), ("ray", ["--executor", "ray", "--address", cluster])):
+        proc = subprocess.run([sys.executable, "-m", "fuzzyrl", "reproduce", "robot_wall_following", "--out",
+                               str(tmp_path / where), "--quiet", *extra],
+                              capture_output=True, text=True, env=env, timeout=900)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        runs[where] = json.loads((tmp_path / where / "robot_wall_following" / "results.json").read_text())
+    assert without_timings(runs["ray"]) == without_timings(runs["local"])
+    units = list((tmp_path / "ray" / "robot_wall_following" / "units").glob("*.json"))
+    assert len(units) == 30  # 5 seeds × (5 beams + the ablation), each stored
