@@ -51,7 +51,8 @@ def test_results_lists_reproductions_beside_runs(tmp_path, capsys, monkeypatch):
     assert "cliff-t" in out and "complete" in out  # the experiment run
     line = next(ln for ln in out.splitlines() if "tiny-test" in ln)
     cells = [c.strip() for c in line.strip("│ ").split("│")]
-    assert cells[:8] == ["tiny-test", "A tiny reproduction", "rl_survey", "quick", "1", "1", "1", "1 demo, 1 sanity"]
+    assert cells[:9] == ["tiny-test", "A tiny reproduction", "rl_survey", "quick", "–", "1", "1", "1",
+                         "1 demo, 1 sanity"]  # fmt: skip
     assert json.loads((root / "tiny-test" / "results.json").read_text())["reproduction"]["name"] == "tiny-test"
 
 
@@ -66,3 +67,31 @@ def test_a_claim_without_a_verdict_is_refused(tmp_path):
     finally:
         REPRODUCTIONS.pop("bare-test")
     assert not (tmp_path / "bare-test" / "results.json").exists()
+
+
+def _with_units(ctx):
+    from fuzzyrl.reproductions.gridworld import r_learning_unit
+    from fuzzyrl.reproductions.units import Unit
+
+    out = ctx.run_units([Unit(r_learning_unit, {"seed": s, "steps": 1000}) for s in range(3)])
+    return Findings({"rho": [r["rho"] for r in out]}, [Comparison("a behaviour", "-", "-", kind="demo")])
+
+
+def test_results_lists_a_reproduction_s_units_done_also_before_it_finished(tmp_path, capsys, monkeypatch):
+    from fuzzyrl.reproductions.units import UNITS
+
+    root = tmp_path / "runs"
+    reproduction("units-test", "Units", "rl_survey", "§0")(_with_units)
+    try:
+        run_registered("units-test", root, quiet=True)
+    finally:
+        REPRODUCTIONS.pop("units-test")
+    assert [(r.id, r.units) for r in find_reproductions(root)] == [("units-test", (3, 3))]
+    # as a run killed after two units: no results.json yet, one unit missing
+    (root / "units-test" / "results.json").unlink()
+    next((root / "units-test" / UNITS).glob("*.json")).unlink()
+    monkeypatch.setenv("COLUMNS", "250")
+    assert main(["results", "--root", str(root)]) == 0
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if "units-test" in ln)
+    cells = [c.strip() for c in line.strip("│ ").split("│")]
+    assert cells[:6] == ["units-test", "units-test", "?", "quick", "2/3", "0"]
