@@ -50,6 +50,7 @@ from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
 from fuzzyrl.reproductions.intervals import fmt_ci, fraction_interval, interval_text, mean_ci, median_interval
+from fuzzyrl.reproductions.units import Unit
 
 EPSILON, GAMMA = 0.1, 0.95
 DYNA_MAZE_ALPHA, DYNA_MAZE_EPISODES, DYNA_MAZE_N = 0.1, 50, (0, 5, 50)
@@ -132,16 +133,22 @@ def random_walk_steps(env: MazeWorld) -> float:
     return float(np.linalg.solve(walk, np.ones(len(free)))[where[int(t.init_states[0])]])
 
 
+def dyna_maze_unit(n: int, seed: int) -> list[int]:
+    """One Dyna-Q run on the Dyna maze with ``n`` planning steps (a reproduction unit): its
+    episode lengths."""
+    env = MazeWorld(map="dyna", goal_mode="terminate")
+    agent = DynaQ(env, alpha=DYNA_MAZE_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
+                  n_planning=n, seed=seed)  # fmt: skip
+    agent.learn(total_episodes=DYNA_MAZE_EPISODES)
+    return list(agent.episode_lengths)
+
+
 def _dyna_maze(ctx: ReproContext, seeds: list[int], metrics: dict[str, Any]) -> dict[int, np.ndarray]:
     curves = {}
-    for n in ctx.track(list(DYNA_MAZE_N), "Dyna maze, n planning steps"):
-        runs = []
-        for seed in seeds:
-            env = MazeWorld(map="dyna", goal_mode="terminate")
-            agent = DynaQ(env, alpha=DYNA_MAZE_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
-                          n_planning=n, seed=seed)  # fmt: skip
-            agent.learn(total_episodes=DYNA_MAZE_EPISODES)
-            runs.append(np.asarray(agent.episode_lengths, dtype=np.float64))
+    done = iter(ctx.run_units([Unit(dyna_maze_unit, {"n": n, "seed": s}) for n in DYNA_MAZE_N for s in seeds],
+                              "Dyna maze, n planning steps"))  # fmt: skip
+    for n in DYNA_MAZE_N:
+        runs = [np.asarray(next(done), dtype=np.float64) for _ in seeds]
         curves[n] = stack_curves(runs, DYNA_MAZE_EPISODES)
         mean = curves[n].mean(axis=0)
         metrics[f"dyna_maze_n{n}_first_episode_steps"] = float(mean[0])
@@ -170,17 +177,28 @@ def run_changing(
     return out
 
 
-def _book_budget_metrics(p: str, runs: list[tuple[list[int], ChangingMaze, np.ndarray]], steps: int, change: int,
+def changing_unit(key: str, label: str, seed: int, steps: int) -> dict[str, Any]:
+    """One learner of :data:`BLOCKING_VARIANTS` on the maze ``key`` of :data:`CHANGING` for
+    ``steps`` steps (a reproduction unit): its episode lengths and, on the shortcut maze, the
+    length of its greedy path at the end."""
+    _, env_cls, _, _, n, kappa = next(c for c in CHANGING if c[0] == key)
+    _, cls, expl, n_var, kw = next(v for v in BLOCKING_VARIANTS if v[0] == label)
+    kw = {**kw, "kappa": kappa} if "kappa" in kw else kw
+    ((lengths, env, q),) = run_changing(env_cls, cls, expl, n_var if key == "blocking" else n, kw, steps, [seed])
+    return {"lengths": lengths, "greedy_path": greedy_path_length(env, q) if key == "shortcut" else None}
+
+
+def _book_budget_metrics(p: str, runs: list[dict[str, Any]], steps: int, change: int,
                          key: str, m: dict[str, Any]) -> np.ndarray:  # fmt: skip
     """The book-budget measures of one learner on one maze; returns the cumulative-reward runs."""
-    cum = np.asarray([cumulative_reward(lengths, steps) for lengths, _, _ in runs])
+    cum = np.asarray([cumulative_reward(r["lengths"], steps) for r in runs])
     m[f"{p}_reward_at_change"] = float(cum[:, change - 1].mean())
     m[f"{p}_reward_at_change_per_run"] = cum[:, change - 1].tolist()
     m[f"{p}_reward_after_change_per_run"] = (cum[:, -1] - cum[:, change - 1]).tolist()
     m[f"{p}_reward_at_end"] = float(cum[:, -1].mean())
     m[f"{p}_reward_after_change"] = float((cum[:, -1] - cum[:, change - 1]).mean())
     m[f"{p}_reward_last_1000_steps"] = float((cum[:, -1] - cum[:, -1001]).mean())
-    recover = [first_episode_after(lengths, change) for lengths, _, _ in runs]
+    recover = [first_episode_after(r["lengths"], change) for r in runs]
     within = [r for r in recover if r is not None and r <= steps - change]
     stuck = len(recover) - len(within)
     # runs not recovered within the budget count as "after the budget" (longer than any finished one)
@@ -188,7 +206,7 @@ def _book_budget_metrics(p: str, runs: list[tuple[list[int], ChangingMaze, np.nd
     m[f"{p}_{RECOVER}"] = median if median <= steps - change else None
     m[f"{p}_runs_stuck_to_the_end"] = stuck
     if key == "shortcut":
-        found = [greedy_path_length(env, q) == SHORTEST_AFTER[key] for _, env, q in runs]
+        found = [r["greedy_path"] == SHORTEST_AFTER[key] for r in runs]
         m[f"{p}_fraction_greedy_shortest_at_end"] = float(np.mean(found))
         m[f"{p}_runs_greedy_shortest_at_end"] = int(sum(found))
     return cum
@@ -203,21 +221,20 @@ def _changing(ctx: ReproContext, seeds: list[int], metrics: dict[str, Any]) -> d
                                                                                        "untried"))}  # fmt: skip
     shortcut_labels = pairs | {"dyna_q_plan_untried"}  # the bonus isolated on the shortcut maze too
     out: dict[str, dict[str, np.ndarray]] = {}
-    for key, env_cls, steps, change, n, kappa in CHANGING:
+    for key, _, steps, change, _, _ in CHANGING:
         out[key] = {}
-        variants = (
-            BLOCKING_VARIANTS if key == "blocking" else [v for v in BLOCKING_VARIANTS if v[0] in shortcut_labels]
-        )
-        for label, cls, expl, n_var, kw in ctx.track(list(variants), f"{key} maze learners"):
-            kw = {**kw, "kappa": kappa} if "kappa" in kw else kw
-            n_used = n_var if key == "blocking" else n
-            runs = run_changing(env_cls, cls, expl, n_used, kw, long if key == "blocking" else steps, seeds)
+        labels = [v[0] for v in BLOCKING_VARIANTS if key == "blocking" or v[0] in shortcut_labels]
+        done = iter(ctx.run_units([Unit(changing_unit, {"key": key, "label": label, "seed": s,
+                                                        "steps": long if key == "blocking" else steps})
+                                   for label in labels for s in seeds], f"{key} maze learners"))  # fmt: skip
+        for label in labels:
+            runs = [next(done) for _ in seeds]
             p = f"{key}_{label}"
             cum = _book_budget_metrics(p, runs, steps, change, key, metrics)
             if label in pairs or label == "dyna_q_plan_untried":
                 out[key][label] = cum
             if key == "blocking":
-                times = [first_episode_after(lengths, change) for lengths, _, _ in runs]
+                times = [first_episode_after(r["lengths"], change) for r in runs]
                 metrics[f"{p}_time_to_recover"] = median_interval(times)
                 metrics[f"{p}_recovered_within_book_budget"] = fraction_interval(
                     sum(t is not None and t <= steps - change for t in times), len(times)
