@@ -32,6 +32,7 @@ from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
 from fuzzyrl.reproductions.intervals import fraction_interval, interval_text, mean_interval, median_interval
+from fuzzyrl.reproductions.units import Unit
 
 ENV_ID = "fuzzyrl/CliffWorld-v0"
 EPISODES = 500
@@ -87,11 +88,20 @@ def thesis_learner_run(
     return optimal, first, float(agent.q_table[world.start_state_index].max() - v_star)
 
 
+def thesis_unit(seed: int, gamma: float) -> dict[str, Any]:
+    """:func:`thesis_learner_run` as a reproduction unit (checkpoints keyed by their episode as text)."""
+    optimal, first, error = thesis_learner_run(seed, gamma)
+    return {"optimal": {str(e): ok for e, ok in optimal.items()}, "first": first, "error": error}
+
+
 def _thesis_learner(ctx: ReproContext, seeds: list[int], metrics: dict[str, Any]) -> None:
-    for key, gamma in THESIS_GAMMAS.items():
-        runs = [thesis_learner_run(s, gamma) for s in ctx.track(seeds, f"α=1/n, γ={gamma}, 5×10⁴ episodes")]
+    done = iter(ctx.run_units([Unit(thesis_unit, {"seed": s, "gamma": gamma}, ("optimal", "first"))
+                               for gamma in THESIS_GAMMAS.values() for s in seeds], "α=1/n, 5×10⁴ episodes"))
+    for key in THESIS_GAMMAS:
+        stored = [next(done) for _ in seeds]
+        runs = [(r["optimal"], r["first"], r["error"]) for r in stored]
         metrics[f"{key}_optimal_path_runs"] = {
-            str(e): fraction_interval(sum(r[0][e] for r in runs), len(runs)) for e in THESIS_REPORTED
+            str(e): fraction_interval(sum(r[0][str(e)] for r in runs), len(runs)) for e in THESIS_REPORTED
         }
         metrics[f"{key}_first_lasting_optimal_episode"] = median_interval([r[1] for r in runs])
         stays = sum(r[1] is not None and r[1] <= THESIS_STAYS_FROM for r in runs)
