@@ -43,8 +43,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         from fuzzyrl.experiments.executors import make_executor
 
         # one reproduction: its units on the executor (by default here, or --workers processes)
-        one = args.executor == "local" and (args.name == "all" or not args.workers)
-        executor = None if one else make_executor(args.executor, args.address, args.workers)
+        here = args.executor == "local" and (args.name == "all" or not args.workers) and args.address is None
+        executor = None if here else make_executor(args.executor, args.address, args.workers)
         results = []
         try:
             for name in names:

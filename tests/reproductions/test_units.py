@@ -136,3 +136,11 @@ def test_a_reproduction_killed_and_resumed_gives_the_results_of_an_uninterrupted
     b = json.loads((tmp_path / "killed" / "maze" / "results.json").read_text())
     assert _without_timings(a) == _without_timings(b)
     assert units_done(tmp_path / "killed" / "maze") == (100, 100)
+
+
+def test_reproduce_refuses_an_address_without_ray(tmp_path: Path, capsys: Any) -> None:
+    from fuzzyrl.cli import main
+
+    assert main(["reproduce", "maze", "--out", str(tmp_path), "--address", "127.0.0.1:1"]) == 2
+    assert "--address is only used with --executor ray" in capsys.readouterr().err
+    assert not (tmp_path / "maze").exists()
