@@ -28,6 +28,7 @@ from fuzzyrl.envs.bandits import BernoulliBandit
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
+from fuzzyrl.reproductions.units import Unit
 
 WORLDS: dict[str, tuple[tuple[float, ...], int]] = {
     "two_arm": ((0.8, 0.6), 1000),
@@ -98,6 +99,17 @@ def _window(a: np.ndarray, first: bool) -> float:
     return float(a[:, :n].mean() if first else a[:, -n:].mean())
 
 
+def bandit_unit(world: str, label: str, seed: int) -> dict[str, Any]:
+    """One learner on one bandit of :data:`WORLDS` (a reproduction unit): per pull, whether it
+    chose an optimal arm, its reward, whether the arm was off the empirical best; its final p."""
+    probs, steps = WORLDS[world]
+    agent = make_learner(label, BernoulliBandit(probs), seed)
+    acts: list[int] = []
+    h, r = record(agent, steps, lambda info: info["best_arm"], acts)
+    return {"hits": h, "rewards": r, "off": off_empirical_best(np.asarray(acts), r, len(probs)),
+            "p": agent.p.copy() if hasattr(agent, "p") else None}  # fmt: skip
+
+
 @reproduction(
     "automata",
     "Learning automata and Interval Estimation on Bernoulli bandits",
@@ -110,18 +122,15 @@ def run(ctx: ReproContext) -> Findings:
     metrics: dict[str, Any] = {"runs": n_runs}
     results: dict[str, dict[str, dict[str, np.ndarray]]] = {}
     jobs = [(w, label) for w in WORLDS for label in LABELS]
-    for world, label in ctx.track(jobs, "bandit runs"):
-        probs, steps = WORLDS[world]
-        hits, rewards, final_p, off = [], [], [], []
-        for seed in seeds:
-            agent = make_learner(label, BernoulliBandit(probs), seed)
-            acts: list[int] = []
-            h, r = record(agent, steps, lambda info: info["best_arm"], acts)
-            hits.append(h)
-            rewards.append(r)
-            off.append(off_empirical_best(np.asarray(acts), r, len(probs)))
-            if hasattr(agent, "p"):
-                final_p.append(agent.p.copy())
+    done = iter(ctx.run_units([Unit(bandit_unit, {"world": w, "label": label, "seed": s}, ("hits", "rewards"))
+                               for w, label in jobs for s in seeds], "bandit runs"))  # fmt: skip
+    for world, label in jobs:
+        probs, _ = WORLDS[world]
+        stored = [next(done) for _ in seeds]
+        hits = [np.asarray(u["hits"], dtype=np.float64) for u in stored]
+        rewards = [np.asarray(u["rewards"], dtype=np.float64) for u in stored]
+        off = [np.asarray(u["off"], dtype=bool) for u in stored]
+        final_p = [np.asarray(u["p"], dtype=np.float64) for u in stored if u["p"] is not None]
         res = {"optimal": np.vstack(hits), "reward": np.vstack(rewards), "off_best": np.vstack(off).astype(float)}
         if final_p:
             res["p"] = np.vstack(final_p)

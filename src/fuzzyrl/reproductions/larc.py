@@ -23,6 +23,7 @@ from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.automata import record
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
+from fuzzyrl.reproductions.units import Unit
 
 ALPHA, BETA, THETA, NOISE_STD = 0.5, 0.1, 0.0, 0.3
 LABELS = {"larc": "LARC", "l_ri": "L_RI (non-associative)", "ie": "Interval Estimation (non-associative)"}
@@ -37,6 +38,15 @@ def make_learner(label: str, env: Any, seed: int) -> Any:
     if label == "l_ri":
         return LinearRewardInaction(env, a=0.05, seed=seed)
     return IntervalEstimation(env, z=1.96, seed=seed)
+
+
+def larc_unit(label: str, seed: int, trials: int) -> dict[str, Any]:
+    """One learner on the associative task (a reproduction unit): per trial, whether it gave
+    the best answer and its reward; its greedy answer to each pattern at the end."""
+    env = AssociativeBandit()
+    agent = make_learner(label, env, seed)
+    h, r = record(agent, trials, lambda info: info["best_answer"])
+    return {"hits": h, "rewards": r, "answers": [int(agent.predict(p)[0]) for p in env.patterns]}
 
 
 @reproduction(
@@ -57,16 +67,14 @@ def run(ctx: ReproContext) -> Findings:
     metrics: dict[str, Any] = {"runs": n_runs, "trials": trials, "best_success_rate": best,
                                "best_non_associative_success_rate": best_fixed}  # fmt: skip
     learned_policy = []
-    for label in ctx.track(list(LABELS), "learners"):
-        hits, rewards = [], []
-        for seed in seeds:
-            env = AssociativeBandit()
-            agent = make_learner(label, env, seed)
-            h, r = record(agent, trials, lambda info: info["best_answer"])
-            hits.append(h)
-            rewards.append(r)
-            if label == "larc":
-                learned_policy.append([agent.predict(p)[0] for p in env.patterns] == best_answer.tolist())
+    done = iter(ctx.run_units([Unit(larc_unit, {"label": label, "seed": s, "trials": trials}, ("hits", "rewards"))
+                               for label in LABELS for s in seeds], "learners"))  # fmt: skip
+    for label in LABELS:
+        stored = [next(done) for _ in seeds]
+        hits = [np.asarray(u["hits"], dtype=np.float64) for u in stored]
+        rewards = [np.asarray(u["rewards"], dtype=np.float64) for u in stored]
+        if label == "larc":
+            learned_policy += [u["answers"] == best_answer.tolist() for u in stored]
         curves[label] = {"reward": np.vstack(rewards), "optimal": np.vstack(hits)}
         last = curves[label]["reward"][:, -trials // 10 :]
         metrics[f"{label}_success_rate_last_10pct"] = float(last.mean())
