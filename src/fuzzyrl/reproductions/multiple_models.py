@@ -30,6 +30,7 @@ from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci, mean_interval
+from fuzzyrl.reproductions.units import Unit
 
 SWITCH_EVERY = 300
 TRANSIENT = 100  # steps after a switch over which the transient error is averaged
@@ -64,6 +65,21 @@ def run_one(label: str, seed: int, steps: int, trace: list[tuple[int, int]] | No
         agent = MultipleModels(env, gamma=GAMMA, exploration=EPSILON, seed=seed, **LEARNERS[label])
     agent.learn(steps, callback=record)
     return np.asarray(errors), agent
+
+
+def models_unit(label: str, seed: int, steps: int, n_behaviours: int) -> dict[str, Any]:
+    """:func:`run_one` as a reproduction unit: the per-step |error| and, for the model learners,
+    the blocks created and reused, the correct retrievals and the stored sizes."""
+    trace: list[tuple[int, int]] | None = [] if label == "multiple_models" else None
+    errs, agent = run_one(label, seed, steps, trace)
+    out: dict[str, Any] = {"errors": errs}
+    if trace is not None:
+        out["created"] = agent.blocks_created
+        out["reused"] = sum(1 for _, kind, _ in agent.events if kind == "reused")
+        out["retrieved"] = list(correct_retrievals(trace, n_behaviours))
+    if label in MODEL_LEARNERS:
+        out["size"] = [agent.stored_instances(), agent.stored_pairs(), agent.pruned, agent.blocks_created]
+    return out
 
 
 def correct_retrievals(trace: list[tuple[int, int]], n_behaviours: int) -> tuple[int, int]:
@@ -111,20 +127,20 @@ def run(ctx: ReproContext) -> Findings:
     retrieved = [0, 0]  # correct retrievals, returns
     sweep = [f"pruned_{t:g}".replace(".", "_") for t in PRUNE_SWEEP]
     labels = [k for k in LEARNERS if ctx.full or k not in sweep]
-    for label in ctx.track([*labels, "q_learning"], "learners"):
+    done = iter(ctx.run_units([Unit(models_unit, {"label": label, "seed": s, "steps": steps, "n_behaviours": n_b},
+                                    ("errors",)) for label in [*labels, "q_learning"] for s in seeds], "learners"))
+    for label in [*labels, "q_learning"]:
         runs, size = [], []
-        for seed in seeds:
-            trace: list[tuple[int, int]] | None = [] if label == "multiple_models" else None
-            errs, agent = run_one(label, seed, steps, trace)
-            runs.append(errs)
-            if trace is not None:
-                created.append(agent.blocks_created)
-                reused.append(sum(1 for _, kind, _ in agent.events if kind == "reused"))
-                hit, returned = correct_retrievals(trace, n_b)
-                retrieved[0] += hit
-                retrieved[1] += returned
+        for _ in seeds:
+            u = next(done)
+            runs.append(np.asarray(u["errors"], dtype=np.float64))
+            if label == "multiple_models":
+                created.append(u["created"])
+                reused.append(u["reused"])
+                retrieved[0] += u["retrieved"][0]
+                retrieved[1] += u["retrieved"][1]
             if label in MODEL_LEARNERS:
-                size.append((agent.stored_instances(), agent.stored_pairs(), agent.pruned, agent.blocks_created))
+                size.append(tuple(u["size"]))
         if size:
             for i, name in enumerate(("stored_instances", "stored_pairs", "pruned_transitions", "blocks_created")):
                 metrics[f"{label}_{name}"] = mean_interval([row[i] for row in size])
