@@ -41,6 +41,7 @@ from fuzzyrl.envs.tabular import TabularEnv, TransitionTables
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for, stack_curves
+from fuzzyrl.reproductions.units import Unit
 
 ENV_ID = "fuzzyrl/AliasingWorld-v0"
 GAMMA, EPSILON, Q_ALPHA = 0.9, 0.1, 0.1
@@ -164,6 +165,48 @@ def attention_on_target(agent: ActivePerception, seed: int, n: int = 500) -> flo
     return hits / n
 
 
+def seed_unit(seed: int, steps: int) -> dict[str, Any]:
+    """One seed of the three learners (a reproduction unit): each one's (success rate, steps per
+    episode), episode returns and steps to the criterion, the active learner's attention on the
+    target and its number of internal states."""
+    results: dict[str, Any] = {}
+    returns: dict[str, Any] = {}
+    to_criterion: dict[str, float] = {}
+    tables, dims = full_state_tables()
+    reachable = reachable_states(dims)
+    active_checks = np.arange(1, CHECKS + 1) * (steps // CHECKS)
+    ap = ActivePerception(gymnasium.make(ENV_ID), gamma=GAMMA, exploration=EPSILON, seed=seed)
+    to_criterion["active"] = learn_to_criterion(ap, active_checks, greedy(ap), EVAL_SEED + 7 * seed)
+    results["active"] = evaluate(greedy(ap), EVAL_SEED + seed)
+    returns["active"] = list(ap.episode_returns)
+    attention = attention_on_target(ap, EVAL_SEED + 1000 * seed)
+    view = FixedPerception(gymnasium.make(ENV_ID), config=0)
+    fx = QLearning(view, alpha=Q_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON), seed=seed)
+    fx.learn(steps, fast_path=False)
+    results["fixed"] = evaluate(greedy(fx, view), EVAL_SEED + seed)
+    returns["fixed"] = list(fx.episode_returns)
+    internal = ap.q_table.shape[0]
+    # one complete-state run, checked on a geometric grid; its state at ``steps`` is the
+    # same-steps learner (a later learn() continues the earlier one)
+    budget = steps * reachable // internal
+    full = QLearning(full_state_env(tables), alpha=Q_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
+                     seed=seed)  # fmt: skip
+    grid = np.unique(np.round(np.geomspace(steps // CHECKS, budget, 2 * CHECKS)).astype(np.int64))
+    first_part = grid[grid <= steps]
+    policy = greedy_full_state(full, dims)
+    reached = learn_to_criterion(full, first_part, policy, EVAL_SEED + 7 * seed, fast_path=True)
+    if first_part[-1] < steps:
+        full.learn(steps - int(first_part[-1]), fast_path=True)
+    results["full_state"] = evaluate(policy, EVAL_SEED + seed)
+    returns["full_state"] = list(full.episode_returns)
+    rest = learn_to_criterion(full, grid[grid > steps] - steps, policy, EVAL_SEED + 7 * seed, fast_path=True)
+    to_criterion["full_state"] = reached if math.isfinite(reached) else rest + steps
+    results["full_state_proportional"] = evaluate(policy, EVAL_SEED + seed)
+    returns["full_state_proportional"] = list(full.episode_returns)
+    return {"results": results, "returns": returns, "attention": attention, "to_criterion": to_criterion,
+            "internal": internal}
+
+
 @reproduction(
     "active_perception",
     "Active perception vs a fixed sensor on a world with perceptual aliasing (RL survey §5)",
@@ -179,39 +222,18 @@ def run(ctx: ReproContext) -> Findings:
     returns: dict[str, list[list[float]]] = {k: [] for k in results}
     attention: list[float] = []
     to_criterion: dict[str, list[float]] = {"active": [], "full_state": []}
-    tables, dims = full_state_tables()
+    _, dims = full_state_tables()
     reachable = reachable_states(dims)
     internal = None
-    active_checks = np.arange(1, CHECKS + 1) * (steps // CHECKS)
-    for seed in ctx.track(seeds, "seeds"):
-        ap = ActivePerception(gymnasium.make(ENV_ID), gamma=GAMMA, exploration=EPSILON, seed=seed)
-        to_criterion["active"].append(learn_to_criterion(ap, active_checks, greedy(ap), EVAL_SEED + 7 * seed))
-        results["active"].append(evaluate(greedy(ap), EVAL_SEED + seed))
-        returns["active"].append(ap.episode_returns)
-        attention.append(attention_on_target(ap, EVAL_SEED + 1000 * seed))
-        view = FixedPerception(gymnasium.make(ENV_ID), config=0)
-        fx = QLearning(view, alpha=Q_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON), seed=seed)
-        fx.learn(steps, fast_path=False)
-        results["fixed"].append(evaluate(greedy(fx, view), EVAL_SEED + seed))
-        returns["fixed"].append(fx.episode_returns)
-        internal = ap.q_table.shape[0]
-        # one complete-state run, checked on a geometric grid; its state at ``steps`` is the
-        # same-steps learner (a later learn() continues the earlier one)
-        budget = steps * reachable // internal
-        full = QLearning(full_state_env(tables), alpha=Q_ALPHA, gamma=GAMMA, exploration=EpsilonGreedy(EPSILON),
-                         seed=seed)  # fmt: skip
-        grid = np.unique(np.round(np.geomspace(steps // CHECKS, budget, 2 * CHECKS)).astype(np.int64))
-        first_part = grid[grid <= steps]
-        policy = greedy_full_state(full, dims)
-        reached = learn_to_criterion(full, first_part, policy, EVAL_SEED + 7 * seed, fast_path=True)
-        if first_part[-1] < steps:
-            full.learn(steps - int(first_part[-1]), fast_path=True)
-        results["full_state"].append(evaluate(policy, EVAL_SEED + seed))
-        returns["full_state"].append(list(full.episode_returns))
-        rest = learn_to_criterion(full, grid[grid > steps] - steps, policy, EVAL_SEED + 7 * seed, fast_path=True)
-        to_criterion["full_state"].append(reached if math.isfinite(reached) else rest + steps)
-        results["full_state_proportional"].append(evaluate(policy, EVAL_SEED + seed))
-        returns["full_state_proportional"].append(full.episode_returns)
+    for u in ctx.run_units([Unit(seed_unit, {"seed": s, "steps": steps}, ("results", "returns")) for s in seeds],
+                           "seeds"):
+        for k in results:
+            results[k].append(tuple(u["results"][k]))
+            returns[k].append(u["returns"][k])
+        attention.append(u["attention"])
+        for k in to_criterion:
+            to_criterion[k].append(u["to_criterion"][k])
+        internal = u["internal"]
     metrics: dict[str, Any] = {"runs": n_runs, "steps": steps, "eval_episodes": EVAL_EPISODES,
                                "active_internal_states": internal, "full_state_reachable_states": reachable,
                                "full_state_proportional_steps": steps * reachable // (internal or 1)}  # fmt: skip
