@@ -30,6 +30,7 @@ from fuzzyrl.envs.grid.poole import PooleGridWorld
 from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.pictures import policy_figure
+from fuzzyrl.reproductions.units import Unit
 
 GAMMA, EPSILON = 0.9, 0.1
 DIGITS_PER_DRAW = 4
@@ -135,6 +136,13 @@ def _diff(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)))
 
 
+def unscripted_unit(seed: int, steps: int) -> np.ndarray:
+    """An unscripted Q-learner on the noiseless world without restarts (a reproduction unit):
+    its Q-table after ``steps`` steps."""
+    return QLearning(PooleGridWorld(noise=0.0, random_restarts=False), alpha="1/n", gamma=GAMMA,
+                     exploration=EpsilonGreedy(EPSILON), seed=seed).learn(steps).q_table  # fmt: skip
+
+
 @reproduction(
     "verification",
     "Verification: fuzzyrl's Q-learner and an independent one, fed one fixed random script, agree exactly",
@@ -166,14 +174,11 @@ def run(ctx: ReproContext) -> Findings:
     # 10^5 iterations differences remained").
     seeds = seeds_for(ctx.budget(4, 10))
     n_pair = 100_000
-    runs = [
-        QLearning(PooleGridWorld(noise=0.0, random_restarts=False), alpha="1/n", gamma=GAMMA,
-                  exploration=EpsilonGreedy(EPSILON), seed=s).learn(n_pair)
-        for s in seeds
-    ]  # fmt: skip
+    runs = [np.asarray(q, dtype=np.float64) for q in
+            ctx.run_units([Unit(unscripted_unit, {"seed": s, "steps": n_pair}) for s in seeds], "unscripted runs")]
     pairs = list(zip(runs[0::2], runs[1::2], strict=True))
-    greedy_differ = [int((a.q_table.argmax(1) != b.q_table.argmax(1)).sum()) for a, b in pairs]
-    q_differ = [_diff(a.q_table, b.q_table) for a, b in pairs]
+    greedy_differ = [int((a.argmax(1) != b.argmax(1)).sum()) for a, b in pairs]
+    q_differ = [_diff(a, b) for a, b in pairs]
     metrics: dict[str, Any] = {
         "identical_q_tables": identical,
         "max_abs_q_difference": max(diffs.values()),
