@@ -43,6 +43,7 @@ from fuzzyrl.reproductions import verdicts
 from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, reproduction, seeds_for
 from fuzzyrl.reproductions.intervals import fmt_ci, mean_ci
 from fuzzyrl.reproductions.robot_common import Rollout, outcomes, path_figure, rollout
+from fuzzyrl.reproductions.units import Unit, decode, encode
 
 MAX_STEPS = 400
 SCENES = ("obstacle_field", "corridor", "wall_to_target")
@@ -112,26 +113,46 @@ def _greedy(agent: FuzzyQLearning) -> Any:
     return GreedyController(agent)
 
 
-def study(seeds: list[int], episodes: int, n_after: int, robot: RobotParams | None = None,
-          credit: str | None = "learned_share") -> dict[str, Any]:
-    """Train one learner per seed in the obstacle field for ``episodes`` (≥ 20) episodes, then run
-    each in the other scenes."""
-    coll, reach, blind, total, agents, paths = [], [], 0, 0, [], []
-    for s in seeds:
-        agent = learner(make_env("obstacle_field", robot), s, credit)
-        cb = _Episodes()
-        agent.learn(total_episodes=FIG9_EPISODES, callback=cb)
-        fig9 = (list(cb.collisions), list(cb.reached), agent.env.full_control_collisions)
-        agent.learn(total_episodes=episodes - FIG9_EPISODES, callback=cb)
-        coll.append(fig9[0])
-        reach.append(fig9[1])
-        blind, total = blind + fig9[2], total + sum(fig9[0])
-        agents.append(agent)
-        paths.append((cb.paths[0], cb.paths[FIG9_EPISODES - 1]))
+def obstacle_unit(seed: int, episodes: int, n_after: int, beam_deg: float | None = None,
+                  credit: str | None = "learned_share") -> dict[str, Any]:
+    """One seed (a reproduction unit): FQL trained in the obstacle field for ``episodes``
+    episodes (the first :data:`FIG9_EPISODES` recorded), then ``n_after`` greedy runs in each
+    other scene; what :func:`study` reads of them."""
+    robot = robot_with_beam(beam_deg)
+    agent = learner(make_env("obstacle_field", robot), seed, credit)
+    cb = _Episodes()
+    agent.learn(total_episodes=FIG9_EPISODES, callback=cb)
+    fig9 = (list(cb.collisions), list(cb.reached), agent.env.full_control_collisions)
+    agent.learn(total_episodes=episodes - FIG9_EPISODES, callback=cb)
+    after = {scene: [vars(rollout(make_env(scene, robot), _greedy(agent), seed=7 + k, max_steps=MAX_STEPS))
+                     for k in range(n_after)] for scene in SCENES[1:]}  # fmt: skip
+    return {"collisions": fig9[0], "reached": fig9[1], "blind": fig9[2],
+            "paths": [cb.paths[0], cb.paths[FIG9_EPISODES - 1]],
+            "turn": learned_turn(agent, FRONT_NEAR_SIDES_FREE), "q_gap": q_gap(agent),
+            "conclusions": [TURN_NAMES[int(j)] for j in agent.q[0].argmax(axis=1)], "after": after}  # fmt: skip
+
+
+def _rollout_of(d: dict[str, Any]) -> Rollout:
+    return Rollout(np.asarray(d["path"], dtype=np.float64), d["ret"], d["steps"], d["collisions"], d["reached"],
+                   np.asarray(d["distances"], dtype=np.float64).reshape(-1, 3))  # fmt: skip
+
+
+def study(seeds: list[int], episodes: int, n_after: int, beam_deg: float | None = None,
+          credit: str | None = "learned_share", ctx: ReproContext | None = None) -> dict[str, Any]:
+    """Train one learner per seed (one unit each, run by ``ctx``, or here) in the obstacle field
+    for ``episodes`` (≥ 20) episodes, then run each in the other scenes."""
+    units = [Unit(obstacle_unit, {"seed": s, "episodes": episodes, "n_after": n_after, "beam_deg": beam_deg,
+                                  "credit": credit}, ("collisions", "after")) for s in seeds]  # fmt: skip
+    done = (ctx.run_units(units, f"seeds, beam {beam_deg}") if ctx is not None
+            else [decode(encode(u.fn(**u.kwargs))) for u in units])  # fmt: skip
+    coll = [u["collisions"] for u in done]
+    reach = [u["reached"] for u in done]
+    blind, total = sum(u["blind"] for u in done), sum(sum(u["collisions"]) for u in done)
+    paths = [tuple(np.asarray(p, dtype=np.float64) for p in u["paths"]) for u in done]
     coll_a, reach_a = np.asarray(coll, dtype=np.float64), np.asarray(reach, dtype=bool)
     last_c, last_r = coll_a[:, -LAST:], reach_a[:, -LAST:]
     out: dict[str, Any] = {
-        "collisions": coll_a, "agents": agents, "paths": paths,
+        "collisions": coll_a, "paths": paths,
         "avoid_collision_rate_first": list(mean_ci(coll_a[:, 0])),
         "avoid_collision_rate_last": list(mean_ci(last_c.mean(axis=1))),
         "collisions_episode_1_per_seed": coll_a[:, 0].tolist(),
@@ -140,14 +161,13 @@ def study(seeds: list[int], episodes: int, n_after: int, robot: RobotParams | No
         "good_last_episodes": int(np.sum((last_c == 0) & last_r)), "last_episodes": int(last_c.size),
         "collisions_with_goal_seeking_in_control": blind / max(total, 1),
         "fig10_episodes": episodes,
-        "front_near_sides_free_turn": [learned_turn(a, FRONT_NEAR_SIDES_FREE) for a in agents],
-        "front_near_q_gap": list(mean_ci([q_gap(a) for a in agents])),
-        "rule_conclusions": [[TURN_NAMES[int(j)] for j in a.q[0].argmax(axis=1)] for a in agents],
+        "front_near_sides_free_turn": [u["turn"] for u in done],
+        "front_near_q_gap": list(mean_ci([u["q_gap"] for u in done])),
+        "rule_conclusions": [u["conclusions"] for u in done],
         "after": {},
     }
     for scene in SCENES[1:]:
-        runs = [rollout(make_env(scene, robot), _greedy(a), seed=7 + k, max_steps=MAX_STEPS)
-                for a in agents for k in range(n_after)]
+        runs = [_rollout_of(r) for u in done for r in u["after"][scene]]
         out["after"][scene] = runs
         out[f"{scene}_after_good"] = int(sum(r.reached and r.collisions == 0 for r in runs))
         out[f"{scene}_after_reached"] = float(np.mean([r.reached for r in runs]))
@@ -156,7 +176,7 @@ def study(seeds: list[int], episodes: int, n_after: int, robot: RobotParams | No
     return out
 
 
-HIDDEN = ("collisions", "agents", "paths", "after")
+HIDDEN = ("collisions", "paths", "after")
 
 
 def _public(m: dict[str, Any]) -> dict[str, Any]:
@@ -173,11 +193,10 @@ def run(ctx: ReproContext) -> Findings:
     seeds = seeds_for(ctx.budget(10, 20))
     episodes = ctx.budget(100, 400)  # Fig. 10 after the front-Near rule's q-values have separated
     n_after = ctx.budget(2, 5)
-    main = study(seeds, episodes, n_after)
+    main = study(seeds, episodes, n_after, ctx=ctx)
     sens_seeds = seeds_for(ctx.budget(5, 10))  # the ablation and the beams
-    ablation = study(sens_seeds, episodes, n_after, credit=None)
-    beams = {deg: study(sens_seeds, episodes, n_after, robot_with_beam(deg))
-             for deg in ctx.track(list(BEAMS_DEG), "beams")}
+    ablation = study(sens_seeds, episodes, n_after, credit=None, ctx=ctx)
+    beams = {deg: study(sens_seeds, episodes, n_after, deg, ctx=ctx) for deg in BEAMS_DEG}
     metrics: dict[str, Any] = {"runs": len(seeds), "episodes": episodes, "fig9_episodes": FIG9_EPISODES,
                                "beam_sensitivity_runs": len(sens_seeds),
                                "sensor_beam_deg": round(math.degrees(float(RobotParams().sensor_beam or 0.0)), 6),
