@@ -52,8 +52,7 @@ def test_a_second_run_reuses_every_unit_and_a_changed_kwarg_reruns_only_its_unit
     assert units_done(tmp_path) == (3, 3)
     # without --resume every unit runs again
     fresh_book = UnitBook("t", tmp_path)
-    fresh_book.clear()
-    assert fresh_book.run(_units()) == fresh and fresh_book.ran == 3
+    assert fresh_book.run(_units()) == fresh and (fresh_book.ran, fresh_book.reused) == (3, 0)
 
 
 def test_the_key_depends_on_the_reproduction_the_function_and_the_kwargs() -> None:

@@ -229,9 +229,8 @@ def run_registered(
     study = get_study(rep.study)
     out_dir = Path(out_root) / name
     with RunLock(out_dir):
+        # without resume every unit runs (and overwrites its stored result: same key, same numbers)
         book = UnitBook(name, out_dir, "full" if full else "quick", resume, executor)
-        if not resume:
-            book.clear()
         ctx = ReproContext(name, out_dir, full=full, quiet=quiet, book=book)
         start = time.perf_counter()
         findings = rep.run(ctx)

@@ -10,7 +10,8 @@ Each finished unit is written atomically to ``OUT/NAME/units/KEY.json``, ``KEY``
 the reproduction, the function, its keywords, the unit format, the fuzzyrl version and the
 source of the function's module.  ``fuzzyrl reproduce NAME --resume`` reuses every stored
 unit whose key is still wanted (after ``kill -9``, or after a change that altered some
-keywords: only the units whose key changed run again); without ``--resume`` every unit runs.
+keywords: only the units whose key changed run again); without ``--resume`` every unit runs
+and overwrites its stored result.
 A stored unit is untrusted input: it must be a bounded regular file of strict JSON holding
 its own key, a digest of its result that matches, and the keys the unit declared
 (``expect``); one that fails is run again with a warning naming it.
@@ -210,13 +211,6 @@ class UnitBook:
 
         store.write_json(self.folder / MANIFEST, {"reproduction": self.name, "budget": self.budget,
                                                    "format": UNIT_FORMAT, "keys": self.keys})  # fmt: skip
-
-    def clear(self) -> None:
-        """Remove the stored units (a run without ``--resume`` starts afresh)."""
-        store = self.folder / UNITS
-        if store.is_dir() and not store.is_symlink():
-            for p in store.glob("*.json"):
-                p.unlink()
 
 
 def read_manifest(folder: Path) -> dict[str, Any] | None:
