@@ -143,3 +143,31 @@ def test_reproduce_refuses_an_address_without_ray(tmp_path: Path, capsys: Any) -
     assert main(["reproduce", "maze", "--out", str(tmp_path), "--address", "127.0.0.1:1"]) == 2
     assert "--address is only used with --executor ray" in capsys.readouterr().err
     assert not (tmp_path / "maze").exists()
+
+
+def test_any_bytes_in_a_unit_file_are_refused_or_are_the_unit_itself(tmp_path: Path) -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from fuzzyrl.errors import SaveFileError
+    from fuzzyrl.reproductions.units import UnitTask, _document, read_unit, write_unit
+
+    task = UnitTask("m", "f", {"seed": 1}, "k1")
+    good = tmp_path / "good.json"
+    write_unit(good, _document(task, {"rho": 0.25, "curve": [1, 2, {"__float__": "inf"}]}))
+    original = good.read_bytes()
+
+    @settings(max_examples=300, deadline=None)
+    @given(st.one_of(st.binary(max_size=300), st.integers(0, len(original) - 1).map(lambda n: original[:n]),
+                     st.tuples(st.integers(0, len(original) - 1), st.integers(0, 255)).map(
+                         lambda t: original[:t[0]] + bytes([t[1]]) + original[t[0] + 1:])))  # fmt: skip
+    def check(data: bytes) -> None:
+        path = tmp_path / "unit.json"
+        path.write_bytes(data)
+        try:
+            result = read_unit(path, "k1", ("rho",))
+        except SaveFileError:
+            return
+        assert result == {"rho": 0.25, "curve": [1, 2, math.inf]}
+
+    check()
