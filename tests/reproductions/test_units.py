@@ -171,3 +171,15 @@ def test_any_bytes_in_a_unit_file_are_refused_or_are_the_unit_itself(tmp_path: P
         assert result == {"rho": 0.25, "curve": [1, 2, math.inf]}
 
     check()
+
+
+def test_a_unit_key_covers_the_code_it_runs_not_only_its_own_module() -> None:
+    # Before: only the reproduction module's source was hashed, so an edit to the robot
+    # world or to the compiled tabular loop reused stale units under --resume.
+    from fuzzyrl.reproductions.units import source_files
+
+    files = source_files("fuzzyrl.reproductions.robot_table1")
+    names = {str(p).replace("\\", "/").split("/fuzzyrl/", 1)[1] for p in files}
+    assert "reproductions/robot_table1.py" in names
+    assert {"envs/robot/base.py", "agents/compiled/tabular.py", "reproductions/verdicts.py"} <= names
+    assert "cli/main.py" not in names  # what it imports, not the whole package

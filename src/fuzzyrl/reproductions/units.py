@@ -8,7 +8,8 @@ keywords, so its result does not depend on the process, the node or the order it
 
 Each finished unit is written atomically to ``OUT/NAME/units/KEY.json``, ``KEY`` a hash of
 the reproduction, the function, its keywords, the unit format, the fuzzyrl version and the
-source of the function's module.  ``fuzzyrl reproduce NAME --resume`` reuses every stored
+source the function can run (its module and every fuzzyrl module it imports, transitively,
+with their data files).  ``fuzzyrl reproduce NAME --resume`` reuses every stored
 unit whose key is still wanted (after ``kill -9``, or after a change that altered some
 keywords: only the units whose key changed run again); without ``--resume`` every unit runs
 and overwrites its stored result.
@@ -23,6 +24,8 @@ non-finite floats kept), whether fresh or reused, so both give the same ``result
 
 from __future__ import annotations
 
+import ast
+import functools
 import hashlib
 import importlib
 import json
@@ -103,10 +106,62 @@ def _dumps(obj: Any, sort: bool = False) -> str:
     return json.dumps(obj, sort_keys=sort, separators=(",", ":"), allow_nan=False)
 
 
+def _imported(path: Path, package_root: Path) -> set[str]:
+    """The ``fuzzyrl`` modules a source file imports, inside functions included."""
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_bytes(), str(path))):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.split(".")[0] == "fuzzyrl"}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "fuzzyrl":
+            out.add(node.module)
+            out |= {f"{node.module}.{a.name}" for a in node.names}
+    return {m for m in out if _source_file(m, package_root) is not None}
+
+
+def _source_file(module: str, package_root: Path) -> Path | None:
+    base = package_root.parent.joinpath(*module.split("."))
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+@functools.cache
+def source_files(module: str) -> tuple[Path, ...]:
+    """The source a unit's function can run: its module and every ``fuzzyrl`` module it
+    imports, transitively (the engine, the learner, the kernels), with the data files (FCL,
+    maps) beside them, sorted.  Package ``__init__`` files count, and ``fuzzyrl.envs`` imports
+    every world, so in practice an edit anywhere below the CLI changes every key: the safe side
+    (a unit is never reused over changed code); a change of keywords reruns only its units."""
+    import fuzzyrl
+
+    root = Path(fuzzyrl.__file__).resolve().parent
+    seen: set[str] = set()
+    todo = [module]
+    while todo:
+        m = todo.pop()
+        path = _source_file(m, root)
+        if m in seen or path is None:
+            continue
+        seen.add(m)
+        parts = m.split(".")
+        todo += [".".join(parts[:i]) for i in range(2, len(parts))]  # the packages it sits in
+        todo += sorted(_imported(path, root) - seen)
+    files = {p for p in (_source_file(m, root) for m in seen) if p is not None}
+    files |= {d for folder in {f.parent for f in files} for d in folder.iterdir()
+              if d.is_file() and d.suffix in (".fcl", ".fll", ".txt", ".json", ".toml")}  # fmt: skip
+    return tuple(sorted(files))
+
+
 def _source_digest(module: str) -> str:
-    mod = sys.modules.get(module) or importlib.import_module(module)
-    path = getattr(mod, "__file__", None)
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest() if path else ""
+    """A digest of :func:`source_files`: an edit to any of them changes the keys of the units."""
+    import fuzzyrl
+
+    root = Path(fuzzyrl.__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in source_files(module):
+        h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 def unit_key(reproduction: str, unit: Unit) -> str:
