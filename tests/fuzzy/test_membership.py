@@ -84,3 +84,32 @@ def test_known_values() -> None:
 def test_bad_params_are_named(shape: str, params: tuple[float, ...], match: str) -> None:
     with pytest.raises(ConfigError, match=match):
         Term("t", shape, params)
+
+
+def _golden() -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    import json
+    from pathlib import Path
+
+    data = json.loads((Path(__file__).parent / "data" / "membership_golden.json").read_text())
+    xs = np.array([float.fromhex(v) for v in data["x"]])
+    return xs, {k: np.array([float.fromhex(v) for v in vals]) for k, vals in data["values"].items()}
+
+
+def test_every_path_gives_the_golden_degrees_bit_for_bit() -> None:
+    """The array functions, the kernels' :func:`membership.mu` and the one-sample functions
+    run as plain Python give the degrees recorded from the compiled kernel, to the bit (the
+    array ``points`` used ``np.interp`` before, 1.1e-16 off at some x)."""
+    from fuzzyrl.fuzzy.kernels import SHAPE_CODES
+
+    xs, golden = _golden()
+    for key, want in golden.items():
+        shape, text = key.split(" ", 1)
+        params = tuple(float(v) for v in text.strip("(),").split(",") if v.strip())
+        F = np.array(params)  # noqa: N806
+        got = {
+            "array": membership.evaluate(shape, params, xs),
+            "kernel": np.array([membership.mu(SHAPE_CODES[shape], F, 0, len(params), float(x)) for x in xs]),
+            "python": np.array([membership.mu.py_func(SHAPE_CODES[shape], F, 0, len(params), float(x)) for x in xs]),
+        }
+        for path, y in got.items():
+            assert np.array_equal(y.view(np.uint64), want.view(np.uint64)), (key, path, np.abs(y - want).max())

@@ -2,8 +2,8 @@
 
 A system compiles to two flat arrays, ``I`` (int64) and ``F`` (float64), laid out by the
 ``H_*`` (header), ``O_*`` (offsets of int sections) and ``F_*`` (offsets of float sections)
-indices below.  The kernels interpret them: fuzzify (:func:`_mf`, one branch per shape of
-:data:`fuzzyrl.fuzzy.membership.SHAPES`), run each rule's antecedent as a postfix program
+indices below.  The kernels interpret them: fuzzify (:func:`fuzzyrl.fuzzy.membership.mu`, the
+shapes' one-sample functions), run each rule's antecedent as a postfix program
 (:func:`fire_strengths`), then take the weighted average (Sugeno, center average) or
 aggregate and defuzzify over the sampled universe (Mamdani).  The public kernels
 (:func:`fire_strengths`, :func:`run_batch`, :func:`run_batch_parallel`, :func:`run_range`)
@@ -18,18 +18,10 @@ import numba
 import numpy as np
 
 from fuzzyrl.fuzzy import membership
+from fuzzyrl.fuzzy.membership import mu as _mf
 
 #: Kernel code of each membership shape: its position in ``membership.SHAPES``.
 SHAPE_CODES: dict[str, int] = {name: i for i, name in enumerate(membership.SHAPES)}
-TRIANGLE = SHAPE_CODES["triangle"]
-TRAPEZOID = SHAPE_CODES["trapezoid"]
-GAUSSIAN = SHAPE_CODES["gaussian"]
-BELL = SHAPE_CODES["bell"]
-SIGMOID = SHAPE_CODES["sigmoid"]
-SINGLETON = SHAPE_CODES["singleton"]
-POINTS = SHAPE_CODES["points"]
-if len(SHAPE_CODES) != 7:  # pragma: no cover - a new shape needs a branch in _mf
-    raise ImportError(f"fuzzy kernels know 7 membership shapes, membership.SHAPES has {sorted(SHAPE_CODES)}")
 
 # postfix opcodes
 PUSH, NOT, AND, OR = 0, 1, 2, 3
@@ -39,46 +31,6 @@ PUSH, NOT, AND, OR = 0, 1, 2, 3
  H_NCONS, H_NTIN, H_NTOUT, H_STACK,
  O_TCODE, O_TVAR, O_TOFF, O_TLEN, O_PROG, O_PROGOFF, O_CRULE, O_COUT, O_CTERM, O_OUTTERM,
  F_LO, F_HI, F_PARAMS, F_WEIGHTS, F_DEFAULTS, F_COEF, F_UMF, F_ULO, F_UHI, HEADER) = range(35)
-
-
-@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _mf(code: int, F: np.ndarray, o: int, ln: int, x: float) -> float:  # noqa: N803  # pragma: no cover
-    if code == TRIANGLE or code == TRAPEZOID:
-        a = F[o]
-        b = F[o + 1]
-        c = F[o + 1] if code == TRIANGLE else F[o + 2]
-        d = F[o + 2] if code == TRIANGLE else F[o + 3]
-        if b <= x <= c:
-            return 1.0
-        if a < x < b:
-            return (x - a) / (b - a)
-        if c < x < d:
-            return (d - x) / (d - c)
-        return 0.0
-    if code == GAUSSIAN:
-        return math.exp(-((x - F[o]) ** 2) / (2.0 * F[o + 1] * F[o + 1]))
-    if code == BELL:
-        return 1.0 / (1.0 + abs((x - F[o + 2]) / F[o]) ** (2.0 * F[o + 1]))
-    if code == SIGMOID:
-        z = -F[o + 1] * (x - F[o])
-        z = min(max(z, -700.0), 700.0)
-        return 1.0 / (1.0 + math.exp(z))
-    if code == SINGLETON:
-        return 1.0 if x == F[o] else 0.0
-    n = ln // 2  # POINTS
-    if x <= F[o]:
-        return F[o + 1]
-    if x >= F[o + 2 * n - 2]:
-        return F[o + 2 * n - 1]
-    for k in range(n - 1):
-        x1 = F[o + 2 * k]
-        x2 = F[o + 2 * k + 2]
-        if x1 <= x < x2:
-            y1 = F[o + 2 * k + 1]
-            y2 = F[o + 2 * k + 3]
-            y = y1 + (y2 - y1) * (x - x1) / (x2 - x1)
-            return min(max(y, 0.0), 1.0)  # rounding can step a hair outside [0, 1]
-    return F[o + 2 * n - 1]
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")

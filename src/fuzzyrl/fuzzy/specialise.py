@@ -2,8 +2,9 @@
 
 The interpreter of :mod:`fuzzyrl.fuzzy.kernels` reads a system's flat arrays at run time
 (shape codes, postfix programs, consequent lists).  :func:`specialised_kernels` writes the
-same computation out for one system instead: one line per input term used (its shape's
-formula with the parameters as literals), one per rule (its antecedent as nested T-norm /
+same computation out for one system instead: one line per input term used (a call of its
+shape's one-sample function of :mod:`fuzzyrl.fuzzy.membership`, inlined, with the parameters
+as literals), one per rule (its antecedent as nested T-norm /
 S-norm expressions), the weighted average unrolled over the consequents.  The arithmetic is
 the interpreter's, operation for operation and in the same order, so both give the same
 numbers bit for bit (tested); the compiler can then fold the constants, drop the dispatch
@@ -33,8 +34,7 @@ import numba
 import numpy as np
 
 from fuzzyrl.fuzzy import kernels as k
-
-_SIMPLE = {k.TRIANGLE, k.TRAPEZOID, k.GAUSSIAN, k.BELL, k.SIGMOID, k.SINGLETON}
+from fuzzyrl.fuzzy import membership
 
 
 def _lit(v: float) -> str:
@@ -42,26 +42,12 @@ def _lit(v: float) -> str:
 
 
 def _membership(code: int, p: list[float], x: str, m: str, f_off: int, n_params: int) -> list[str]:
-    """Lines setting ``m`` to the membership of ``x`` (as :func:`kernels._mf` computes it)."""
-    if code in (k.TRIANGLE, k.TRAPEZOID):
-        a, b = _lit(p[0]), _lit(p[1])
-        c = _lit(p[1]) if code == k.TRIANGLE else _lit(p[2])
-        d = _lit(p[2]) if code == k.TRIANGLE else _lit(p[3])
-        # both slopes computed, then selected: no branch, so the loop over samples vectorizes
-        return [f"{m}u = ({x} - {a}) / ({b} - {a})", f"{m}d = ({d} - {x}) / ({d} - {c})",
-                f"{m} = 1.0 if ({b} <= {x}) & ({x} <= {c}) else ({m}u if ({a} < {x}) & ({x} < {b}) "
-                f"else ({m}d if ({c} < {x}) & ({x} < {d}) else 0.0))"]
-    if code == k.GAUSSIAN:
-        return [f"{m} = math.exp(-(({x} - {_lit(p[0])}) ** 2) / (2.0 * {_lit(p[1])} * {_lit(p[1])}))"]
-    if code == k.BELL:
-        return [f"{m} = 1.0 / (1.0 + abs(({x} - {_lit(p[2])}) / {_lit(p[0])}) ** (2.0 * {_lit(p[1])}))"]
-    if code == k.SIGMOID:
-        return [f"{m} = -{_lit(p[1])} * ({x} - {_lit(p[0])})",
-                f"{m} = min(max({m}, -700.0), 700.0)",
-                f"{m} = 1.0 / (1.0 + math.exp({m}))"]
-    if code == k.SINGLETON:
-        return [f"{m} = 1.0 if {x} == {_lit(p[0])} else 0.0"]
-    return [f"{m} = _mf({code}, F, {f_off}, {n_params}, {x})"]  # points: the interpreter's branch
+    """The line setting ``m`` to the membership of ``x``: a call of the shape's one-sample
+    function of :mod:`fuzzyrl.fuzzy.membership` (inlined) with the parameters as literals."""
+    shape = list(membership.SCALAR)[code]
+    if code == membership.POINTS:  # the points are read from the system's float array
+        return [f"{m} = points_at({x}, F[{f_off}:{f_off + n_params}])"]
+    return [f"{m} = {shape}_at({x}, {', '.join(_lit(v) for v in p)})"]
 
 
 def _tnorm(code: int, a: str, b: str) -> str:
@@ -230,7 +216,9 @@ import math
 import numba
 import numpy as np
 
-from fuzzyrl.fuzzy.kernels import _mamdani_output, _mf
+from fuzzyrl.fuzzy.kernels import _mamdani_output
+from fuzzyrl.fuzzy.membership import (bell_at, gaussian_at, points_at, sigmoid_at, singleton_at,
+                                     trapezoid_at, triangle_at)
 from fuzzyrl.fuzzy.specialise import _mamdani_scratch
 
 I = np.array({ints}, dtype=np.int64)
@@ -252,9 +240,10 @@ def module_source(ints: np.ndarray, floats: np.ndarray, strengths: bool, cache: 
 
 @functools.cache
 def _kernels_fingerprint() -> str:
-    """A hash of the sources the generated kernels call into (this module and the kernels')."""
+    """A hash of the sources the generated kernels call into (this module, the kernels'
+    and the membership functions')."""
     digest = hashlib.sha256()
-    for module in (k, sys.modules[__name__]):
+    for module in (k, membership, sys.modules[__name__]):
         digest.update(Path(str(module.__file__)).read_bytes())
     return digest.hexdigest()[:16]
 
