@@ -99,6 +99,12 @@ def arc(cx: float, cy: float, r: float, start: float, stop: float, n: int = 16) 
     return polygon(np.column_stack([cx + r * np.cos(t), cy + r * np.sin(t)]), closed=False)
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _relative(seg: np.ndarray, i: int, px: float, py: float) -> tuple[float, float, float, float]:  # pragma: no cover
+    """Segment ``i`` seen from ``p``: ``(a − p, e = b − a)`` as ``(ax, ay, ex, ey)``."""
+    return seg[i, 0] - px, seg[i, 1] - py, seg[i, 2] - seg[i, 0], seg[i, 3] - seg[i, 1]
+
+
 @numba.njit(cache=True, nogil=True)
 def _cast(px: float, py: float, angles: np.ndarray, seg: np.ndarray, circ: np.ndarray, max_range: float,
           out: np.ndarray) -> None:  # pragma: no cover - compiled
@@ -107,10 +113,7 @@ def _cast(px: float, py: float, angles: np.ndarray, seg: np.ndarray, circ: np.nd
         dy = math.sin(angles[k])
         best = max_range
         for i in range(seg.shape[0]):
-            ax = seg[i, 0] - px
-            ay = seg[i, 1] - py
-            ex = seg[i, 2] - seg[i, 0]
-            ey = seg[i, 3] - seg[i, 1]
+            ax, ay, ex, ey = _relative(seg, i, px, py)
             den = dx * ey - dy * ex
             if abs(den) <= _EPS:
                 continue
@@ -119,19 +122,7 @@ def _cast(px: float, py: float, angles: np.ndarray, seg: np.ndarray, circ: np.nd
             if 0.0 <= t < best and 0.0 <= u <= 1.0:
                 best = t
         for i in range(circ.shape[0]):
-            ox = px - circ[i, 0]
-            oy = py - circ[i, 1]
-            b = dx * ox + dy * oy
-            c = ox * ox + oy * oy - circ[i, 2] * circ[i, 2]
-            disc = b * b - c
-            if disc < 0.0:
-                continue
-            root = math.sqrt(disc)
-            t = -b - root
-            if t < 0.0:
-                t = -b + root
-            if 0.0 <= t < best:
-                best = t
+            best = min(best, _ray_circle(px, py, dx, dy, circ[i, 0], circ[i, 1], circ[i, 2]))
         out[k] = best
 
 
@@ -180,7 +171,7 @@ def clearance(point: np.ndarray, segments: np.ndarray, circles: np.ndarray) -> f
     return float(_clearance(float(point[0]), float(point[1]), segments, circles))
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _ray_circle(px: float, py: float, dx: float, dy: float, cx: float, cy: float,
                 r: float) -> float:  # pragma: no cover - compiled
     """The first ``t ≥ 0`` at which the ray ``p + t d`` meets the circle, ``inf`` if never."""
@@ -217,10 +208,7 @@ def _cone(px: float, py: float, axis: float, half: float, seg: np.ndarray, circ:
     n2x, n2y = math.sin(b2), -math.cos(b2)
     best = max_range
     for i in range(seg.shape[0]):
-        ax = seg[i, 0] - px
-        ay = seg[i, 1] - py
-        ex = seg[i, 2] - seg[i, 0]
-        ey = seg[i, 3] - seg[i, 1]
+        ax, ay, ex, ey = _relative(seg, i, px, py)
         u0, u1 = _clip(n1x * ax + n1y * ay, n1x * ex + n1y * ey, 0.0, 1.0)
         u0, u1 = _clip(n2x * ax + n2y * ay, n2x * ex + n2y * ey, u0, u1)
         if u0 > u1:
