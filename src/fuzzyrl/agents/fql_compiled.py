@@ -36,17 +36,18 @@ from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking
 from fuzzyrl.envs.robot.obstacle_avoidance import GoalSeekingBlend, RobotObstacleAvoidance
 from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
-from fuzzyrl.errors import ConfigError
+from fuzzyrl.errors import ConfigError, NonFiniteError
 from fuzzyrl.fuzzy import compile_system
 from fuzzyrl.fuzzy.kernels import H_CLIP, H_KIND, H_NOUT, H_NRULES, H_NTIN, H_STACK, fire_strengths, run_range
 
-__all__ = ["GreedyController", "RobotWorld", "fast_chunk", "fql_run", "greedy_rollout", "total", "weighted_sum"]
+__all__ = ["GreedyController", "RobotWorld", "action", "choose", "fast_chunk", "fql_run", "greedy_rollout", "strengths",
+           "td_update", "total", "weighted_sum", "weights"]
 
 KINDS: dict[type, int] = {RobotGoalSeeking: rk.GOAL, RobotWallFollowing: rk.WALL, RobotObstacleAvoidance: rk.OBSTACLE}
 #: uniforms per block (the kernel returns to have it refilled when a step might need more)
 BLOCK = 1 << 15
 # kernel statuses
-DONE, EPISODE_END, NEED_DRAWS = 0, 1, 2
+DONE, EPISODE_END, NEED_DRAWS, NON_FINITE = 0, 1, 2, 3
 # blend vector: on, near, far, the goal share f, contact events with f = 1, credit (1: weight updates by 1 − f)
 BL_ON, BL_NEAR, BL_FAR, BL_SHARE, BL_BLIND, BL_CREDIT, BL_SIZE = 0, 1, 2, 3, 4, 5, 6
 #: the info key of GoalSeekingBlend's learned share, the one credit the kernel computes
@@ -74,15 +75,17 @@ def total(w: np.ndarray) -> float:  # pragma: no cover - compiled
 
 # ---------------------------------------------------------------------- kernel pieces
 @njit(cache=True, nogil=True, inline="always")
-def _strengths(obs: Any, inputs: Any, lo: Any, hi: Any, I: Any, F: Any, x: Any, mu: Any,  # noqa: E741, N803
+def strengths(obs: Any, inputs: Any, lo: Any, hi: Any, I: Any, F: Any, x: Any, mu: Any,  # noqa: E741, N803
                stack: Any, raw: Any) -> None:  # pragma: no cover - compiled
     for i in range(inputs.shape[0]):
         x[i] = min(max(obs[inputs[i]], lo[i]), hi[i])
+    """The raw firing strengths of every rule at the observation ``obs`` (its entries
+    ``inputs``, clipped to the inputs' ranges) into ``raw``: the fuzzy engine's kernel."""
     fire_strengths(x, I, F, mu, stack, raw)
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _weights(raw: Any, conc: Any, w: Any) -> None:  # pragma: no cover - compiled
+def weights(raw: Any, conc: Any, w: Any) -> None:  # pragma: no cover - compiled
     """Per output, the strengths of the rules concluding it, normalized (eq. 10's w_i)."""
     for o in range(conc.shape[0]):
         for i in range(raw.shape[0]):
@@ -146,6 +149,70 @@ def _select(Q: Any, o: int, i: int, n: int, expl: int, param: float, u: Any,  # 
     return n - 1, pos + 1
 
 
+@njit(cache=True, nogil=True, inline="always")
+def choose(w: Any, Q: Any, ncand: Any, learning: bool, expl: Any, t: int, u: Any, pos: int,  # noqa: N803
+           c: Any) -> int:  # pragma: no cover - compiled
+    """Each rule's candidate per output into ``c`` (Table II step 4): 0 where the output has one
+    candidate or the rule does not fire (``w[o, i] = 0``), else ``Exploration.select`` at step
+    ``t`` on the rule's q row with the uniforms at ``u[pos:]`` (``learning``) or the best
+    (lowest index among ties); returns the position after the uniforms used."""
+    param = _sched(int(expl[0]), expl[1], expl[2], expl[3], t)
+    for o in range(w.shape[0]):
+        n = ncand[o]
+        for i in range(w.shape[1]):
+            if n == 1 or not w[o, i] > 0.0:
+                c[o, i] = 0
+            elif learning:
+                j, pos = _select(Q, o, i, n, int(expl[5]), param, u, pos)
+                c[o, i] = j
+            else:
+                c[o, i] = _best(Q, o, i, n)
+    return pos
+
+
+@njit(cache=True, nogil=True, inline="always")
+def action(w: Any, A: Any, c: Any, defaults: Any, act: Any) -> None:  # noqa: N803  # pragma: no cover - compiled
+    """Eq. 10 per output into ``act``: ``Σ_i w_i a[i, c_i]`` in index order, the output's
+    default when no rule concluding it fires."""
+    for o in range(w.shape[0]):
+        fired = False
+        s = 0.0
+        for i in range(w.shape[1]):
+            fired = fired or w[o, i] != 0.0
+            s += w[o, i] * A[o, i, c[o, i]]
+        act[o] = s if fired else defaults[o]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def td_update(Q: Any, ncand: Any, w: Any, c: Any, w_next: Any, terminal: bool, r: float, gamma: float,  # noqa: N803
+              alpha: float, credit: float, tds: Any) -> int:  # pragma: no cover - compiled
+    """Table II steps 9-11 per output, in order: ``V(s') = Σ_i w'_i max_j q[i, j]`` (0 when
+    ``terminal``), ``δ = r + γ V(s') − Σ_i w_i q[i, c_i]`` into ``tds``, ``q[i, c_i] += α δ κ w_i``.
+    Returns the first output whose ``δ`` is not finite (its q and the later outputs' left
+    unchanged), or −1."""
+    for o in range(w.shape[0]):
+        n = ncand[o]
+        v_next = 0.0
+        if not terminal:
+            for i in range(w.shape[1]):
+                best = Q[o, i, 0]
+                for j in range(1, n):
+                    if Q[o, i, j] > best:
+                        best = Q[o, i, j]
+                v_next += w_next[o, i] * best
+        q_sa = 0.0
+        for i in range(w.shape[1]):
+            q_sa += w[o, i] * Q[o, i, c[o, i]]
+        td = r + gamma * v_next - q_sa
+        tds[o] = td
+        if not math.isfinite(td):
+            return o
+        step = alpha * td * credit
+        for i in range(w.shape[1]):
+            Q[o, i, c[o, i]] = Q[o, i, c[o, i]] + step * w[o, i]
+    return -1
+
+
 @njit(cache=True, nogil=True)
 def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inputs: Any,  # noqa: E741, N803
             conc: Any, A: Any, Q: Any, ncand: Any, defaults: Any, expl: Any, alpha: Any, gamma: float,  # noqa: N803
@@ -156,7 +223,8 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
     """Up to ``n_steps`` steps of fuzzy Q-learning (``learning``) or of the greedy controller
     from the observation ``obs``; returns ``EPISODE_END`` when an episode ended (terminated or
     truncated: its last observation is in ``obs``), ``NEED_DRAWS`` when fewer than ``draws``
-    uniforms are left in ``u`` (a step may take that many), else ``DONE``.
+    uniforms are left in ``u`` (a step may take that many), ``NON_FINITE`` when a TD error is
+    not finite (:func:`td_update`), else ``DONE``.
 
     ``loop`` (int64): ``[t, episode length, TimeLimit's elapsed steps, its limit (-1: none),
     steps done]``; ``ret[0]`` the episode's return; ``trace`` (rows ≥ steps, or empty) gets the
@@ -178,12 +246,13 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
     w2 = np.empty((n_out, m))
     c = np.zeros((n_out, m), dtype=np.int64)
     act = np.empty(max(n_out, 2))
+    tds = np.empty(n_out)
     scratch = np.empty(2 * offsets.shape[0] + 3)
     gx = np.empty((1, 2))
     gw = np.empty((1, max(gI[H_NRULES], 1)))
     gy = np.empty((1, max(gI[H_NOUT], 1)))
     pos = upos[0]
-    _strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
+    strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
     status = DONE
     k = 0
     while k < n_steps:
@@ -192,24 +261,9 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
             break
         t = loop[0]
         # the agent: weights, choices, action (eqs. 10)
-        _weights(raw, conc, w)
-        param = _sched(int(expl[0]), expl[1], expl[2], expl[3], t)
-        for o in range(n_out):
-            n = ncand[o]
-            for i in range(m):
-                if n == 1 or not w[o, i] > 0.0:
-                    c[o, i] = 0
-                elif learning:
-                    j, pos = _select(Q, o, i, n, int(expl[5]), param, u, pos)
-                    c[o, i] = j
-                else:
-                    c[o, i] = _best(Q, o, i, n)
-            fired = False
-            s = 0.0
-            for i in range(m):
-                fired = fired or w[o, i] != 0.0
-                s += w[o, i] * A[o, i, c[o, i]]
-            act[o] = s if fired else defaults[o]
+        weights(raw, conc, w)
+        pos = choose(w, Q, ncand, learning, expl, t, u, pos, c)
+        action(w, A, c, defaults, act)
         steer = act[0]
         speed = task[rk.TK_MAX_SPEED] if kind == rk.GOAL else act[1]
         if blend[BL_ON] != 0.0:  # GoalSeekingBlend.action
@@ -237,27 +291,13 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
         if trace.shape[0] > k:
             for j in range(3):
                 trace[k, j] = st[rk.ST_D0 + j]
-        _strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
+        strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
         if learning:  # Table II steps 9-11
-            _weights(raw, conc, w2)
-            a_t = _sched(int(alpha[0]), alpha[1], alpha[2], alpha[3], t)
-            for o in range(n_out):
-                n = ncand[o]
-                v_next = 0.0
-                if not term:
-                    for i in range(m):
-                        best = Q[o, i, 0]
-                        for j in range(1, n):
-                            if Q[o, i, j] > best:
-                                best = Q[o, i, j]
-                        v_next += w2[o, i] * best
-                q_sa = 0.0
-                for i in range(m):
-                    q_sa += w[o, i] * Q[o, i, c[o, i]]
-                td = r + gamma * v_next - q_sa
-                step = a_t * td * credit
-                for i in range(m):
-                    Q[o, i, c[o, i]] = Q[o, i, c[o, i]] + step * w[o, i]
+            weights(raw, conc, w2)
+            if td_update(Q, ncand, w, c, w2, term, r, gamma, _sched(int(alpha[0]), alpha[1], alpha[2], alpha[3], t),
+                         credit, tds) >= 0:
+                status = NON_FINITE  # as the per-step path: refused at this step, before it counts
+                break
             loop[0] = t + 1
         ret[0] += r
         loop[1] += 1
@@ -280,7 +320,7 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
             loop[1] = 0
             loop[2] = 0
             ret[0] = 0.0
-            _strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
+            strengths(obs, inputs, lo, hi, I, F, x, mu, stack, raw)
     upos[0] = pos
     loop[4] = k
     return status
@@ -366,7 +406,7 @@ def _episode_watcher(cb: BaseCallback | None) -> bool:
     return kind.on_step is BaseCallback.on_step and kind._on_step is BaseCallback._on_step
 
 
-_AGENT_METHODS = ("strengths", "_weights", "_choose", "_act_raw", "_infer", "quality", "_update_raw", "_credit_of")
+_AGENT_METHODS = ("strengths", "_weights", "_choose", "_act_raw", "_update_raw", "_credit_of")
 
 
 def refusal(agent: Any, cb: BaseCallback | None, base: type) -> str | None:
@@ -391,21 +431,15 @@ def refusal(agent: Any, cb: BaseCallback | None, base: type) -> str | None:
 
 
 class _Packed:
-    """The agent's arrays in the kernel's layout (q copied back by :meth:`store`)."""
+    """The agent's arrays in the kernel's layout: its q and candidate tables themselves (the
+    agent's ``q[o]`` and ``a[o]`` are views of them), the schedules packed."""
 
     def __init__(self, agent: Any) -> None:
         fis = agent.fis
         self.I, self.F, self.lo, self.hi = fis.ints, fis.floats, np.asarray(fis.lo, float), np.asarray(fis.hi, float)
         self.inputs = np.ascontiguousarray(agent.inputs, dtype=np.int64)
         self.conc = agent.concludes.astype(np.float64)
-        n_out, m = self.conc.shape
-        self.ncand = np.array([a.shape[1] for a in agent.a], dtype=np.int64)
-        nmax = int(self.ncand.max())
-        self.A = np.zeros((n_out, m, nmax))
-        self.Q = np.zeros((n_out, m, nmax))
-        for o in range(n_out):
-            self.A[o, :, : self.ncand[o]] = agent.a[o]
-            self.Q[o, :, : self.ncand[o]] = agent.q[o]
+        self.ncand, self.A, self.Q = agent.tables.ncand, agent.tables.A, agent.tables.Q
         self.defaults = np.array([0.0 if v.default is None else float(v.default) for v in agent.system.outputs])
         ex = agent.exploration
         self.expl = np.zeros(6)
@@ -416,11 +450,25 @@ class _Packed:
         self.alpha[1:] = agent.alpha.params()
         self.gamma = float(agent.gamma)
         self.credit = float(agent.credit == LEARNED_SHARE)
-        self.draws = 2 * m * int(np.sum(self.ncand > 1))
+        self.draws = 2 * self.conc.shape[1] * int(np.sum(self.ncand > 1))
 
     def store(self, agent: Any) -> None:
-        for o, q in enumerate(agent.q):
-            q[:] = self.Q[o, :, : self.ncand[o]]
+        """Nothing to copy back: the kernel wrote the agent's own q table."""
+
+
+class Tables:
+    """Per output ``o``, the candidates ``A[o, :, :N_o]`` and their qualities ``Q[o, :, :N_o]``
+    in one padded array each (the kernels' layout); ``a[o]`` and ``q[o]`` are views."""
+
+    def __init__(self, a: list[np.ndarray], q: list[np.ndarray]) -> None:
+        self.ncand = np.array([x.shape[1] for x in a], dtype=np.int64)
+        shape = (len(a), a[0].shape[0], int(self.ncand.max()))
+        self.A, self.Q = np.zeros(shape), np.zeros(shape)
+        for o, n in enumerate(self.ncand):
+            self.A[o, :, :n] = a[o]
+            self.Q[o, :, :n] = q[o]
+        self.a = [self.A[o, :, :n] for o, n in enumerate(self.ncand)]
+        self.q = [self.Q[o, :, :n] for o, n in enumerate(self.ncand)]
 
 
 def _run(pk: _Packed, world: RobotWorld, robot: Any, n: int, learning: bool, obs: np.ndarray, loop: np.ndarray,
@@ -535,6 +583,9 @@ def _learn(agent: Any, world: RobotWorld, cb: BaseCallback | None, n_steps: int,
                 agent.episode_returns.extend(rs.rets[:ended].tolist())
                 agent.episode_lengths.extend(rs.lens[:ended].tolist())
                 episodes += ended
+            if status == NON_FINITE:
+                raise NonFiniteError(f"step {agent.num_timesteps + 1:,}: fuzzy Q-learning's TD error is not finite: "
+                                     "the rewards' scale overflows the float range")
             if status == NEED_DRAWS:
                 u = block.refill(int(upos[0]), cap)
                 upos[0] = 0

@@ -52,11 +52,10 @@ agent.
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
 
 import numpy as np
 
@@ -64,15 +63,15 @@ from fuzzyrl import validation as v
 from fuzzyrl.agents import fql_compiled
 from fuzzyrl.agents.callbacks import BaseCallback
 from fuzzyrl.agents.exploration import Exploration, make_exploration
-from fuzzyrl.agents.fql_compiled import total, weighted_sum
+from fuzzyrl.agents.fql_compiled import Tables, weighted_sum
 from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.schedules import Schedule, as_schedule, schedule_from_dict
+from fuzzyrl.agents.streams import UniformBlock
 from fuzzyrl.errors import ConfigError, FuzzyRLError, NonFiniteError
 from fuzzyrl.fuzzy import FuzzySystem, LinguisticVariable, SugenoSystem, Term, compile_system, load_builtin
 from fuzzyrl.fuzzy import membership as _mf
-from fuzzyrl.fuzzy.kernels import fire_strengths
 from fuzzyrl.fuzzy.rules import Rule
 from fuzzyrl.loadcheck import Loaded
 
@@ -116,7 +115,8 @@ def _term_value(var: LinguisticVariable, term: str, where: str) -> float:
 
 class FuzzyInputs:
     """The system's premises, compiled once: ``strengths(x)`` writes the raw firing
-    strengths of every rule into a preallocated buffer (the engine's ``fire_strengths`` kernel)."""
+    strengths of every rule into a preallocated buffer (:func:`fql_compiled.strengths`, the
+    compiled loop's own: the engine's ``fire_strengths`` kernel)."""
 
     def __init__(self, system: FuzzySystem) -> None:
         comp = compile_system(system)
@@ -127,10 +127,12 @@ class FuzzyInputs:
         self._x = np.zeros(self.n_inputs)
         self._mu = np.zeros(comp.n_terms)
         self._stack = np.zeros(comp.stack_depth)
+        self._lo, self._hi = np.asarray(self.lo, dtype=np.float64), np.asarray(self.hi, dtype=np.float64)
+        self._all = np.arange(self.n_inputs, dtype=np.int64)
 
     def strengths(self, x: np.ndarray, out: np.ndarray) -> np.ndarray:
-        np.clip(x, self.lo, self.hi, out=self._x)
-        fire_strengths(self._x, self.ints, self.floats, self._mu, self._stack, out)
+        fql_compiled.strengths(np.ascontiguousarray(x, dtype=np.float64), self._all, self._lo, self._hi, self.ints,
+                               self.floats, self._x, self._mu, self._stack, out)
         return out
 
 
@@ -207,10 +209,16 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         self.fis = FuzzyInputs(self.system)
         self.m = self.fis.n_rules
         self.inputs = self._input_map(inputs, where)
-        self.a = [self._candidates(o, where) for o in outs]  # per output: float64[m, N_o]
+        a = [self._candidates(o, where) for o in outs]  # per output: float64[m, N_o]
         self.concludes = np.array([[any(var == o for var, _ in r.consequents) for r in self.system.rules]
                                    for o in outs], dtype=bool)  # [n_out, m]
-        self.q = [self._initial_q(a.shape) for a in self.a]
+        #: the candidates and q tables in the compiled pieces' layout; a[o], q[o] are views
+        self.tables = Tables(a, [self._initial_q(x.shape) for x in a])
+        self.a, self.q = self.tables.a, self.tables.q
+        self._conc = self.concludes.astype(np.float64)
+        self._defaults = np.array([0.0 if o.default is None else float(o.default) for o in self.system.outputs])
+        self._packed_expl: tuple[Any, np.ndarray | None] | None = None  # (exploration, its packed form)
+        self._block: UniformBlock | None = None  # uniforms of the agent's generator for a step's choices
         self._obs: np.ndarray | None = None  # the current observation during learn()
         self._raw_now = np.zeros(self.m)  # its raw firing strengths
         self._fast: Any = None  # the compiled chunk of the learn() call in progress (fql_compiled)
@@ -298,15 +306,15 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         return self.fis.strengths(x, np.zeros(self.m)).copy()
 
     def _weights(self, raw: np.ndarray) -> list[np.ndarray]:
-        """Normalized strengths per output (rules concluding that output), eq. 10's w_i."""
-        out = []
-        for o in range(len(self.a)):
-            w = raw * self.concludes[o]
-            tot = total(w)
-            out.append(w / tot if tot > 0.0 else w)
-        return out
+        """Normalized strengths per output (rules concluding that output), eq. 10's w_i
+        (:func:`fql_compiled.weights`)."""
+        w = np.empty((len(self.a), self.m))
+        fql_compiled.weights(raw, self._conc, w)
+        return list(w)
 
     def _choose(self, w: np.ndarray, o: int, greedy: bool) -> np.ndarray:
+        """One output's choices by the exploration's own ``select`` (scripted streams and
+        explorations the compiled pieces do not know)."""
         q = self.q[o]
         c = np.zeros(self.m, dtype=np.int64)
         if q.shape[1] == 1:
@@ -322,16 +330,48 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
         return self._act_raw(self.strengths(obs), deterministic)
 
     def _act_raw(self, raw: np.ndarray, deterministic: bool) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
-        ws = self._weights(raw)
-        choices = [self._choose(w, o, deterministic) for o, w in enumerate(ws)]
-        action = np.array([self._infer(o, w, c) for o, (w, c) in enumerate(zip(ws, choices, strict=True))])
-        return action, choices, ws
+        """The compiled loop's pieces (:func:`fql_compiled.choose`, :func:`fql_compiled.action`)
+        at one step, reading the agent's uniforms from a block of its generator (left where as
+        many ``rng.random()`` calls would leave it)."""
+        n_out = len(self.a)
+        w = np.empty((n_out, self.m))
+        fql_compiled.weights(raw, self._conc, w)
+        c = np.zeros((n_out, self.m), dtype=np.int64)
+        expl = self._compiled_exploration()
+        if deterministic or expl is not None:
+            t = self.num_timesteps
+            if deterministic:
+                fql_compiled.choose(w, self.tables.Q, self.tables.ncand, False, np.zeros(6), t, np.zeros(1), 0, c)
+            else:
+                block = self._uniforms()
+                u = block.draw(block.buf.size)
+                block.settle(fql_compiled.choose(w, self.tables.Q, self.tables.ncand, True, expl, t, u, 0, c))
+        else:
+            for o in range(n_out):
+                c[o] = self._choose(w[o], o, False)
+        action = np.empty(n_out)
+        fql_compiled.action(w, self.tables.A, c, self._defaults, action)
+        return action, list(c), list(w)
 
-    def _infer(self, o: int, w: np.ndarray, c: np.ndarray) -> float:
-        if not w.any():
-            default = self.system.outputs[o].default
-            return 0.0 if default is None else float(default)
-        return weighted_sum(w, self.a[o][np.arange(self.m), c])
+    def _compiled_exploration(self) -> np.ndarray | None:
+        """The exploration packed for :func:`fql_compiled.choose`, or None when it runs by its
+        own ``select`` (a scripted stream, an exploration or schedule the pieces do not know)."""
+        ex = self.exploration
+        if not isinstance(self.rng, np.random.Generator) or not ex.compiled:
+            return None
+        if self._packed_expl is None or self._packed_expl[0] is not ex:
+            kind = ex.params()[0]
+            packed = np.zeros(6)
+            packed[:5] = ex.params()
+            packed[5] = ex.code
+            self._packed_expl = (ex, packed if kind in fql_compiled.SCHEDULE_KINDS else None)
+        return self._packed_expl[1]
+
+    def _uniforms(self) -> UniformBlock:
+        if self._block is None or self._block.rng is not self.rng:
+            draws = 2 * self.m * int(np.sum(self.tables.ncand > 1))  # at most two per rule and output
+            self._block = UniformBlock(cast(np.random.Generator, self.rng), max(draws, 1))
+        return self._block
 
     def quality(self, w: np.ndarray, c: np.ndarray, o: int = 0) -> float:
         """Eq. 11: ``Σ_i w_i q[i, c_i]`` for output ``o``."""
@@ -354,22 +394,19 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
 
     def _update_raw(self, choices: list[np.ndarray], weights: list[np.ndarray], reward: float,
                     raw_next: np.ndarray | None, credit: float = 1.0) -> list[float]:
-        if raw_next is None:
-            v_next = [0.0] * len(self.a)
-        else:
-            v_next = [weighted_sum(w, self.q[o].max(axis=1)) for o, w in enumerate(self._weights(raw_next))]
-        alpha = self.alpha.value(self.num_timesteps)
-        tds = []
-        rows = np.arange(self.m)
-        for o, (w, c) in enumerate(zip(weights, choices, strict=True)):
-            td = float(reward) + self.gamma * v_next[o] - self.quality(w, c, o)
-            if not math.isfinite(td):  # refused before it reaches q, which stays loadable
-                raise NonFiniteError(f"step {self.num_timesteps + 1:,}: fuzzy Q-learning's TD error for output "
-                                     f"{self.system.output_names[o]!r} is {td} (reward {float(reward):.6g}): "
-                                     "the rewards' scale overflows the float range")
-            self.q[o][rows, c] += alpha * td * credit * w
-            tds.append(td)
-        return tds
+        """:func:`fql_compiled.td_update`, the compiled loop's own."""
+        w_next = np.zeros((len(self.a), self.m))
+        if raw_next is not None:
+            fql_compiled.weights(raw_next, self._conc, w_next)
+        tds = np.empty(len(self.a))
+        bad = fql_compiled.td_update(self.tables.Q, self.tables.ncand, np.array(weights, dtype=np.float64),
+                                     np.array(choices, dtype=np.int64), w_next, raw_next is None, float(reward),
+                                     self.gamma, self.alpha.value(self.num_timesteps), credit, tds)
+        if bad >= 0:  # refused before it reaches q, which stays loadable
+            raise NonFiniteError(f"step {self.num_timesteps + 1:,}: fuzzy Q-learning's TD error for output "
+                                 f"{self.system.output_names[bad]!r} is {tds[bad]} (reward {float(reward):.6g}): "
+                                 "the rewards' scale overflows the float range")
+        return tds.tolist()
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, None]:
@@ -513,7 +550,7 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
     def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
         qs = [chk.finite(f"q_{k}", chk.array(arrays, f"q_{k}", self.a[k].shape)) for k in range(len(self.a))]
         for k, q in enumerate(qs):
-            self.q[k] = q.astype(np.float64).copy()
+            self.q[k][...] = q  # the table's view: the compiled pieces read the table
         self._obs = None
         if "obs" in arrays and env is not None:
             obs = chk.finite("obs", chk.array(arrays, "obs", env.observation_space.shape))
