@@ -27,6 +27,7 @@ Run: ``PYTHONPATH=src python benchmarks/bench_fuzzy.py [--runs 3] [--quick]``
 from __future__ import annotations
 
 import argparse
+import functools
 import time
 from collections.abc import Callable
 from typing import Any
@@ -51,6 +52,42 @@ def fuzzyrl_systems() -> tuple[CenterAverageSystem, MamdaniSystem]:
     a, b, r = _vars()
     text = tuple(f"IF a IS {x} AND b IS {y} THEN r IS {z}" for x, y, z in RULES)
     return CenterAverageSystem((a, b), (r,), text), MamdaniSystem((a, b), (r,), text, resolution=RESOLUTION)
+
+
+NAMES5 = ("NB", "NS", "Z", "PS", "PB")
+RULES5 = tuple((x, y, NAMES5[i + j]) for i, x in enumerate(LMH) for j, y in enumerate(LMH))
+DEFUZZ5 = ("centroid", "bisector", "mom")
+
+
+def mamdani5(defuzz: str) -> MamdaniSystem:
+    """2 inputs, 9 rules, 5 output sets (uniform triangles over [-1, 1]): min/min/max, ``defuzz``."""
+    a, b = (LinguisticVariable.uniform(n, 0.0, 1.0, LMH) for n in ("a", "b"))
+    r = LinguisticVariable.uniform("r", -1.0, 1.0, NAMES5)
+    rules: Any = tuple(f"IF a IS {x} AND b IS {y} THEN r IS {z}" for x, y, z in RULES5)
+    return MamdaniSystem((a, b), (r,), rules, defuzzification=defuzz, resolution=RESOLUTION)
+
+
+def pyfuzzylite_mamdani5(defuzz: str) -> Any:
+    """:func:`mamdani5` in pyfuzzylite (Centroid, Bisector, MeanOfMaximum at the same resolution)."""
+    import fuzzylite as fl
+
+    system = mamdani5(defuzz)
+
+    def term(t: Any) -> Any:
+        return fl.Triangle(t.name, *t.params) if t.shape == "triangle" else fl.Trapezoid(t.name, *t.params)
+
+    ins = [fl.InputVariable(name=v.name, minimum=v.low, maximum=v.high, lock_range=False,
+                            terms=[term(t) for t in v.terms]) for v in system.inputs]
+    kind: Any = {"centroid": fl.Centroid, "bisector": fl.Bisector, "mom": fl.MeanOfMaximum}[defuzz]
+    r = system.outputs[0]
+    out = fl.OutputVariable(name="r", minimum=r.low, maximum=r.high, lock_range=False, lock_previous=False,
+                            default_value=fl.nan, aggregation=fl.Maximum(), defuzzifier=kind(RESOLUTION),
+                            terms=[term(t) for t in r.terms])
+    rb = fl.RuleBlock(name="rules", conjunction=fl.Minimum(), disjunction=fl.Maximum(), implication=fl.Minimum(),
+                      activation=fl.General())
+    engine = fl.Engine(name="bench5", input_variables=ins, output_variables=[out], rule_blocks=[rb])
+    rb.rules = [fl.Rule.create(f"if a is {x} and b is {y} then r is {z}", engine) for x, y, z in RULES5]
+    return engine
 
 
 def numpy_batch(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -99,6 +136,10 @@ def best_rate(fn: Callable[[], object], n: int, repeats: int) -> float:
         fn()
         best = max(best, n / (time.perf_counter() - start))
     return best
+
+
+def _rate(fn: Callable[[], object], n: int, repeats: int) -> Callable[[], float]:
+    return lambda: best_rate(fn, n, repeats)
 
 
 def single_rate(call: Callable[[dict[str, float]], object], xs: list[list[float]]) -> float:
@@ -157,6 +198,20 @@ def tables(quick: bool = False, runs: int = 3) -> list[Table]:
     if fl_ca is not None:
         lines[FL_TS] = lambda: best_rate(lambda: pyfuzzylite_batch(fl_ca, X), n, 3)
         lines[FL_MAM] = lambda: best_rate(lambda: pyfuzzylite_batch(fl_mam, X[: n // 10]), n // 10, 2)
+    five: list[tuple[str, str, str]] = []  # (defuzzifier, fuzzyrl row, pyfuzzylite row)
+    for d in DEFUZZ5:
+        m5 = mamdani5(d)
+        got = infer(m5, cols)["r"]
+        assert np.abs(got - compile_system(mamdani5(d)).reference(cols)["r"]).max() <= 1e-9, d
+        lines[f"fuzzyrl Mamdani 5 sets {d}, infer(system, batch)"] = _rate(functools.partial(infer, m5, cols), n, 3)
+        if fl_ca is not None:
+            fl5 = pyfuzzylite_mamdani5(d)
+            gap = np.abs(pyfuzzylite_batch(fl5, X[: n // 10]) - got[: n // 10]).max()
+            assert gap < 4.0 / RESOLUTION, (d, gap)  # over a universe of width 2: two grid steps
+            lines[f"pyfuzzylite Mamdani 5 sets {d} (batch)"] = _rate(
+                functools.partial(pyfuzzylite_batch, fl5, X[: n // 10]), n // 10, 2)
+            five.append((d, f"fuzzyrl Mamdani 5 sets {d}, infer(system, batch)",
+                         f"pyfuzzylite Mamdani 5 sets {d} (batch)"))
     results = [{k: fn() for k, fn in lines.items()} for _ in range(1 if quick else runs)]
     best = {k: max(r[k] for r in results) for k in lines}
     rates = Table("fuzzy-rates", "Fuzzy inference: evaluations per second", ("what", "evaluations/s (best run)"))
@@ -171,6 +226,7 @@ def tables(quick: bool = False, runs: int = 3) -> list[Table]:
     if fl_ca is not None:
         targets += [("infer(system, batch) / pyfuzzylite TS", PLAIN, FL_TS, 10.0),
                     ("infer(Mamdani, batch) / pyfuzzylite Mamdani", PLAIN_MAM, FL_MAM, 5.0)]
+        targets += [(f"infer(Mamdani 5 sets, {d}) / pyfuzzylite", num, den, 5.0) for d, num, den in five]
     for name, num, den, target in targets:
         vals = [r[num] / r[den] for r in results]
         ratios.add(name, ratio_range(vals), f"≥ {target:g}" if target else "", verdict(vals, target) if target else "")
