@@ -19,12 +19,12 @@ from fuzzyrl.fuzzy import (
     LinguisticVariable,
     compile_system,
     infer,
-    kernels,
+    interpreter,
     load_builtin,
     membership,
 )
 from fuzzyrl.fuzzy.compiled import PARALLEL_MIN
-from fuzzyrl.fuzzy.kernels import run_batch
+from fuzzyrl.fuzzy.compiled.interpreter import run_batch
 
 
 def _interpreted(comp: CompiledSystem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -128,8 +128,8 @@ def test_single_calls_take_ints_and_numpy_scalars() -> None:
 
 
 def test_kernel_shape_codes_follow_membership_shapes() -> None:
-    assert list(kernels.SHAPE_CODES) == list(membership.SHAPES)
-    assert [kernels.SHAPE_CODES[s] for s in membership.SHAPES] == list(range(len(membership.SHAPES)))
+    assert list(interpreter.SHAPE_CODES) == list(membership.SHAPES)
+    assert [interpreter.SHAPE_CODES[s] for s in membership.SHAPES] == list(range(len(membership.SHAPES)))
     comp = compile_system(load_builtin("robot_goal_seeking"))
     assert comp.n_terms >= 1 and comp.stack_depth >= 1
     assert repr(comp).startswith("CompiledSystem(inputs=")

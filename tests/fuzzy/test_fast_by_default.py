@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from fuzzyrl.fuzzy import CenterAverageSystem, LinguisticVariable, compile_system, infer
-from fuzzyrl.fuzzy import specialise as sp
 from fuzzyrl.fuzzy.compiled import SPECIALISE_AFTER
+from fuzzyrl.fuzzy.compiled import specialised as sp
 
 
 def _system(weight: float) -> CenterAverageSystem:

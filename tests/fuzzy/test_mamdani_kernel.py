@@ -14,7 +14,7 @@ import numpy as np
 
 from fuzzyrl.fuzzy import LinguisticVariable, MamdaniSystem, Term, compile_system, infer
 from fuzzyrl.fuzzy.compiled import PARALLEL_MIN, SPECIALISE_AFTER
-from fuzzyrl.fuzzy.kernels import run_batch
+from fuzzyrl.fuzzy.compiled.interpreter import run_batch
 
 GOLDEN = json.loads((Path(__file__).parent / "data" / "mamdani_golden.json").read_text())
 

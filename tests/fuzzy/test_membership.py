@@ -99,7 +99,7 @@ def test_every_path_gives_the_golden_degrees_bit_for_bit() -> None:
     """The array functions, the kernels' :func:`membership.mu` and the one-sample functions
     run as plain Python give the degrees recorded from the compiled kernel, to the bit (the
     array ``points`` used ``np.interp`` before, 1.1e-16 off at some x)."""
-    from fuzzyrl.fuzzy.kernels import SHAPE_CODES
+    from fuzzyrl.fuzzy.compiled.interpreter import SHAPE_CODES
 
     xs, golden = _golden()
     for key, want in golden.items():

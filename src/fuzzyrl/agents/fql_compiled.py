@@ -8,7 +8,7 @@ Gymnasium's order and passive checkers and :class:`~fuzzyrl.envs.robot.GoalSeeki
 an env that forwards its steps unchanged to one — see :class:`RobotWorld`).  The kernel runs
 the per-step path's arithmetic in the same order (the reductions are the sequential
 :func:`weighted_sum` and :func:`total` the per-step path calls too; the robot's step is
-:mod:`fuzzyrl.envs.robot.kernels`, which the Python env calls) and reads the agent's
+:mod:`fuzzyrl.envs.robot.compiled`, which the Python env calls) and reads the agent's
 uniforms from a block of its generator (:class:`~fuzzyrl.agents.streams.UniformBlock`: the
 same doubles, in the same order, as the per-step ``rng.random()`` calls), so for the same
 seed both paths give the same episode returns and q-values bit for bit (tested).  Resets
@@ -31,14 +31,23 @@ from fuzzyrl.agents.callbacks import BaseCallback, CallbackList
 from fuzzyrl.agents.exploration import BOLTZMANN, EPSILON_GREEDY
 from fuzzyrl.agents.fast import FIRST_STEPS, SCHEDULE_KINDS, _sched
 from fuzzyrl.agents.streams import UniformBlock
-from fuzzyrl.envs.robot import kernels as rk
+from fuzzyrl.envs.robot import compiled as rk
 from fuzzyrl.envs.robot.base import RobotEnv
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeeking
 from fuzzyrl.envs.robot.obstacle_avoidance import GoalSeekingBlend, RobotObstacleAvoidance
 from fuzzyrl.envs.robot.wall_following import RobotWallFollowing
 from fuzzyrl.errors import ConfigError, NonFiniteError
 from fuzzyrl.fuzzy import compile_system
-from fuzzyrl.fuzzy.kernels import H_CLIP, H_KIND, H_NOUT, H_NRULES, H_NTIN, H_STACK, fire_strengths, run_range
+from fuzzyrl.fuzzy.compiled.interpreter import (
+    H_CLIP,
+    H_KIND,
+    H_NOUT,
+    H_NRULES,
+    H_NTIN,
+    H_STACK,
+    fire_strengths,
+    run_range,
+)
 
 __all__ = ["GreedyController", "RobotWorld", "action", "choose", "fast_chunk", "fql_run", "greedy_rollout", "strengths",
            "td_update", "total", "weighted_sum", "weights"]
@@ -232,7 +241,7 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
 
     With ``resets`` (a scenario of one start box, no callback) an episode's end is recorded in
     ``ep_rets``/``ep_lens`` (``loop[5]`` of them) and the env reset here from its uniforms
-    ``env_u`` at ``env_upos[0]`` (:func:`~fuzzyrl.envs.robot.kernels.reset_one_box`), until
+    ``env_u`` at ``env_upos[0]`` (:func:`~fuzzyrl.envs.robot.compiled.reset_one_box`), until
     ``max_eps`` episodes (−1: no limit) or the buffers are full, or the uniforms run short:
     then ``EPISODE_END`` hands the last reset to Python."""
     m = raw_len = conc.shape[1]

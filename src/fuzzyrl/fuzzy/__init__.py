@@ -11,9 +11,9 @@ loads the rule bases shipped with the package (Zhai et al. 2009 and Cherroun & B
 
 from __future__ import annotations
 
-from fuzzyrl.fuzzy import kernels, membership
+from fuzzyrl.fuzzy import membership
 from fuzzyrl.fuzzy._lexer import FuzzySyntaxError
-from fuzzyrl.fuzzy.compiled import CompiledSystem, compile_system
+from fuzzyrl.fuzzy.compiled import CompiledSystem, compile_system, interpreter
 from fuzzyrl.fuzzy.fcl import FCLSyntaxError, read_fcl, write_fcl
 from fuzzyrl.fuzzy.fll import FLLSyntaxError, read_fll, write_fll
 from fuzzyrl.fuzzy.inference import infer, membership_degrees
@@ -46,7 +46,7 @@ __all__ = [
     "Term",
     "compile_system",
     "infer",
-    "kernels",
+    "interpreter",
     "list_builtin",
     "load_builtin",
     "membership",

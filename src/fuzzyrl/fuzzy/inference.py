@@ -10,7 +10,7 @@ rule's weight; then
 
 An output none of whose rules fires takes its variable's ``default``.  The system is
 compiled once (:mod:`fuzzyrl.fuzzy.compiled`) and evaluated by the kernels of
-:mod:`fuzzyrl.fuzzy.kernels`.
+:mod:`fuzzyrl.fuzzy.compiled.interpreter`.
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def infer(system: FuzzySystem, inputs: Mapping[str, ArrayLike], *,
     Pure: the definition is not changed (its compiled form is cached on it).
 
     Fast by default: a system's first samples are evaluated by the interpreter kernels of
-    :mod:`fuzzyrl.fuzzy.kernels` (compiled once for all systems); after
+    :mod:`fuzzyrl.fuzzy.compiled.interpreter` (compiled once for all systems); after
     :data:`~fuzzyrl.fuzzy.compiled.SPECIALISE_AFTER` samples (one large batch is enough) a
     kernel specialised on the system's rule table is compiled, cached on disk by Numba, and
     used from then on — at the first call when an earlier run left it in the cache.  The

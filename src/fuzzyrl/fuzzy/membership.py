@@ -60,8 +60,8 @@ __all__ = [
 
 # ---------------------------------------------------------------------- one sample
 # Each shape's formula is written once, here, for one float ``x``: compiled with Numba, these
-# functions are what the array functions below, the kernels of :mod:`fuzzyrl.fuzzy.kernels`
-# and the specialised kernels of :mod:`fuzzyrl.fuzzy.specialise` all evaluate.  The regions
+# functions are what the array functions below, the kernels of :mod:`fuzzyrl.fuzzy.compiled.interpreter`
+# and the specialised kernels of :mod:`fuzzyrl.fuzzy.compiled.specialised` all evaluate.  The regions
 # are selected with ``&`` on comparisons and conditional expressions rather than statements,
 # so that inlined into a loop over samples they compile to selects and the loop vectorizes.
 _scalar = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")

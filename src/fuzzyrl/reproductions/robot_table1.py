@@ -48,7 +48,7 @@ from fuzzyrl.agents import QLearning
 from fuzzyrl.agents import fast as _fast
 from fuzzyrl.agents.exploration import EPSILON_GREEDY, RandomStream, greedy_action
 from fuzzyrl.agents.streams import UniformBlock
-from fuzzyrl.envs.robot import kernels as rk
+from fuzzyrl.envs.robot import compiled as rk
 from fuzzyrl.envs.robot.goal_seeking import RobotGoalSeekingDiscrete
 from fuzzyrl.envs.robot.sectors import sector_index
 from fuzzyrl.experiments.plots import plot_curves
@@ -104,8 +104,8 @@ def _compiled_episode(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: 
                       reset: bool, env_u: Any, agent_u: Any,
                       max_steps: int) -> tuple[float, int, int, int]:  # pragma: no cover - compiled
     """:func:`run_episode` compiled: the reset (``reset``: from the env's uniforms ``env_u``,
-    :func:`~fuzzyrl.envs.robot.kernels.reset_one_box`), then ε-greedy steps of the robot
-    (:func:`~fuzzyrl.envs.robot.kernels.robot_step`) with the tabular learner's choice and
+    :func:`~fuzzyrl.envs.robot.compiled.reset_one_box`), then ε-greedy steps of the robot
+    (:func:`~fuzzyrl.envs.robot.compiled.robot_step`) with the tabular learner's choice and
     Q-learning update (:mod:`fuzzyrl.agents.fast`), the agent's draws read from ``agent_u``,
     until the episode ends or ``max_steps`` steps.  Returns ``(return, steps, env uniforms
     used, agent uniforms used)``; steps −1: the reset found no start (nothing changed)."""

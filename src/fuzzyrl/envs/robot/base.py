@@ -33,7 +33,7 @@ import numpy as np
 from fuzzyrl import validation as v
 from fuzzyrl.envs.actions import need_reset
 from fuzzyrl.envs.robot import render as _render
-from fuzzyrl.envs.robot.kernels import distance
+from fuzzyrl.envs.robot.compiled import distance
 from fuzzyrl.envs.robot.robot import Body, RobotParams, wrap_angle
 from fuzzyrl.envs.robot.worlds import Scenario, get_scenario
 from fuzzyrl.envs.state_checks import checked, robot_schema

@@ -25,7 +25,7 @@ that many rays spread evenly over ``±sensor_cone`` (reading the smallest; ``sen
 then 0).  Readings are measured from the robot's edge (distance − radius) and clipped to
 ``[0, max_range]``.
 
-The arithmetic of a step (move, sense, errors) is in :mod:`fuzzyrl.envs.robot.kernels`, shared
+The arithmetic of a step (move, sense, errors) is in :mod:`fuzzyrl.envs.robot.compiled`, shared
 with the compiled learner loops.
 
 Errors (Cherroun & Boumehraz 2012 §II.B): ``E_pos`` is the distance from the robot's centre to the target;
@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fuzzyrl import validation as v
-from fuzzyrl.envs.robot import kernels as _k
+from fuzzyrl.envs.robot import compiled as _k
 from fuzzyrl.envs.robot.geometry import _clearance
 from fuzzyrl.errors import ConfigError
 

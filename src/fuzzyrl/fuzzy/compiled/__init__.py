@@ -1,7 +1,7 @@
 """A fuzzy system compiled for evaluation: :func:`compile_system` and :class:`CompiledSystem`.
 
 A system compiles once (cached on the frozen definition) into two flat arrays — one of
-ints, one of floats — that the kernels of :mod:`fuzzyrl.fuzzy.kernels` read: input terms
+ints, one of floats — that the kernels of :mod:`fuzzyrl.fuzzy.compiled.interpreter` read: input terms
 (shape code and parameters), each rule's antecedent as a postfix program (push a term's
 membership, NOT, AND, OR), rule weights, the consequents, and per output either the sampled
 consequent sets (Mamdani) or the conclusion coefficients (Sugeno / center average).
@@ -9,7 +9,7 @@ consequent sets (Mamdani) or the conclusion coefficients (Sugeno / center averag
 :class:`CompiledSystem` is the public face of those arrays: evaluation of single samples
 and batches, the rules' firing strengths (what fuzzy Q-learning needs), and, for a system
 evaluated many times, a kernel specialised on its rule table
-(:mod:`fuzzyrl.fuzzy.specialise`, the same numbers bit for bit).
+(:mod:`fuzzyrl.fuzzy.compiled.specialised`, the same numbers bit for bit).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.fuzzy import membership
-from fuzzyrl.fuzzy.kernels import (
+from fuzzyrl.fuzzy.compiled.interpreter import (
     AND,
     F_COEF,
     F_DEFAULTS,
@@ -148,8 +148,8 @@ class CompiledSystem:
 
     Inputs outside their range are clipped, or refused when the system says
     ``out_of_range="raise"``; NaN is always refused.  Compiled callers use ``ints`` and
-    ``floats`` with :func:`fuzzyrl.fuzzy.kernels.fire_strengths` (scratch arrays of
-    ``n_terms`` and ``stack_depth`` floats) or :func:`~fuzzyrl.fuzzy.kernels.run_batch`.
+    ``floats`` with :func:`fuzzyrl.fuzzy.compiled.interpreter.fire_strengths` (scratch arrays of
+    ``n_terms`` and ``stack_depth`` floats) or :func:`~fuzzyrl.fuzzy.compiled.interpreter.run_batch`.
     """
 
     def __init__(self, ints: np.ndarray, floats: np.ndarray, input_names: tuple[str, ...],
@@ -177,7 +177,7 @@ class CompiledSystem:
         self._on_disk: dict[bool, bool] = {}
         #: Once specialised: ``single_call(inputs)`` evaluates one sample given as Python
         #: floats into a dict, with the checks of ``infer`` (anything else goes the general
-        #: way); see :func:`fuzzyrl.fuzzy.specialise.single_call`.  ``None`` before.
+        #: way); see :func:`fuzzyrl.fuzzy.compiled.specialised.single_call`.  ``None`` before.
         self.single_call: Callable[[Mapping[str, Any]], dict[str, float]] | None = None
 
     # ------------------------------------------------------------------ specialised kernels
@@ -185,7 +185,7 @@ class CompiledSystem:
         """Compile the kernel specialised on the rule table now (``evaluate`` does it on first
         use); afterwards ``comp(inputs)`` and ``infer`` use it for batches too."""
         if strengths not in self._special:
-            from fuzzyrl.fuzzy.specialise import single_call, specialised_kernels
+            from fuzzyrl.fuzzy.compiled.specialised import single_call, specialised_kernels
 
             kernels = specialised_kernels(self.ints, self.floats, strengths)
             if not strengths:
@@ -209,7 +209,7 @@ class CompiledSystem:
         """Whether Numba's disk cache holds this system's specialised kernels (checked once)."""
         known = self._on_disk.get(strengths)
         if known is None:
-            from fuzzyrl.fuzzy.specialise import in_disk_cache
+            from fuzzyrl.fuzzy.compiled.specialised import in_disk_cache
 
             known = self._on_disk[strengths] = in_disk_cache(self.ints, self.floats, strengths)
         return known
