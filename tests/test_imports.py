@@ -1,5 +1,5 @@
 """The package's seams, read from the source: no private name (``_x``) or private module is
-imported from another package, and ``fuzzyrl.experiments`` has no import circle (imports
+imported from another package, and the package has no import circle (imports
 inside functions count: a circle there is one refactoring away from an ImportError; those
 under ``if TYPE_CHECKING:`` do not run and are left out)."""
 
@@ -81,33 +81,97 @@ def test_no_private_name_is_imported_across_packages() -> None:
     assert not bad, "private names imported across packages:\n" + "\n".join(bad)
 
 
-def test_no_import_circle_in_experiments() -> None:
-    pkg = "fuzzyrl.experiments"
+def _exists(module: str) -> bool:
+    """Whether ``module`` names a module or a package of the source tree."""
+    return _is_module(module) or (SRC.parent / module.replace(".", "/") / "__init__.py").is_file()
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Module → the package modules it imports, read from every file of the package.  ``from
+    P import N`` points at ``P.N`` when that is a module, else at ``P`` (its ``__init__``);
+    ``import P.M`` at ``P.M``.  The parent packages Python runs first are not edges (every
+    submodule would be in a circle with an ``__init__`` that imports it)."""
     graph: dict[str, set[str]] = {}
-    for f in sorted((SRC / "experiments").glob("*.py")):
+    for f in FILES:
         src = _module(f)
         deps = graph.setdefault(src, set())
         for module, names, _ in _imports(f):
-            targets = [module] + [f"{module}.{n}" for n in names]
-            deps |= {t for t in targets if t.startswith(pkg + ".") and _is_module(t)}
-            deps.discard(src)
-    assert len(graph) >= 10 and graph[f"{pkg}.runner"], graph  # the scan found the modules and their imports
-    cycles = []
-    state: dict[str, int] = {}  # 1: on the path, 2: done
+            if not names:
+                deps.add(module)
+            for n in names:
+                deps.add(f"{module}.{n}" if _exists(f"{module}.{n}") else module)
+        deps.discard(src)
+    return graph
 
-    def visit(node: str, path: list[str]) -> None:
-        state[node] = 1
-        for nxt in sorted(graph.get(node, ())):
-            if state.get(nxt) == 1:
-                cycles.append(" -> ".join([*path[path.index(nxt):], nxt]))
-            elif nxt not in state:
-                visit(nxt, [*path, nxt])
-        state[node] = 2
 
-    for node in sorted(graph):
-        if node not in state:
-            visit(node, [node])
-    assert not cycles, "import circles in experiments/:\n" + "\n".join(cycles)
+def import_circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected groups of more than one module (Tarjan), each as one circle
+    through them, starting at its first module by name."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    groups: list[list[str]] = []
+
+    def connect(v: str) -> None:  # the graph is a few hundred modules: recursion is fine
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                connect(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = []
+            while True:
+                w = stack.pop()
+                group.append(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                groups.append(sorted(group))
+
+    for v in sorted(graph):
+        if v not in index:
+            connect(v)
+    return [_circle_through(graph, g) for g in sorted(groups)]
+
+
+def _circle_through(graph: dict[str, set[str]], group: list[str]) -> list[str]:
+    """A shortest path from the group's first module back to itself inside the group."""
+    members, first = set(group), group[0]
+    came: dict[str, str] = {}
+    frontier = [first]
+    while frontier:
+        nxt = []
+        for v in frontier:
+            for w in sorted(graph[v] & members):
+                if w == first:
+                    path = [v]
+                    while path[-1] != first:
+                        path.append(came[path[-1]])
+                    return [*reversed(path), first]
+                if w not in came:
+                    came[w] = v
+                    nxt.append(w)
+        frontier = nxt
+    raise AssertionError(group)  # a strongly connected group always has one
+
+
+def test_the_circle_scan_finds_a_circle_and_reads_function_imports() -> None:
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a", "d"}, "d": set(), "e": {"e2"}, "e2": {"e"}}
+    assert import_circles(graph) == [["a", "b", "c", "a"], ["e", "e2", "e"]]
+    real = import_graph()
+    assert len(real) > 100 and real["fuzzyrl.experiments.runner"]  # the scan found the modules and their imports
+    # a function-level import counts: build_env imports the wrappers inside the function
+    assert "fuzzyrl.experiments.env_wrappers" in real["fuzzyrl.experiments.build"]
+
+
+def test_no_import_circle_in_the_package() -> None:
+    circles = import_circles(import_graph())
+    assert not circles, "import circles (imports inside functions count):\n" + "\n".join(
+        " -> ".join(c) for c in circles
+    )
 
 
 def test_the_cli_and_the_reproductions_registry_do_not_compile_the_soccer_engine() -> None:
