@@ -334,7 +334,7 @@ def test_a_tampered_soccer_checkpoint_is_one_line_and_exit_2(tmp_path: Path) -> 
             raise _Crash
 
     with pytest.raises(_Crash):
-        run_task(RunTask(cfg.to_dict(), 0, str(out / "s" / "seed-0"), "s/seed-0", quiet=True), crash)
+        run_task(RunTask(cfg, 0, str(out / "s" / "seed-0"), "s/seed-0", quiet=True), crash)
     checkpoints = sorted((out / "s" / "seed-0" / "checkpoints").glob("ckpt-*"))
     assert checkpoints
     for ck in checkpoints:

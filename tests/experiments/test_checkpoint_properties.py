@@ -87,7 +87,7 @@ def _crashed(name: str, root: Path) -> tuple[RunTask, Path]:
         (folder / "exp.toml").write_text(CONFIG.format(env=env, kwargs=kwargs, name=name, agent=agent,
                                                        steps=steps, every=every))  # fmt: skip
         cfg = load_config(folder / "exp.toml")
-        task = RunTask(cfg.to_dict(), 0, str(folder / "pristine"), "t/seed-0", quiet=True)
+        task = RunTask(cfg, 0, str(folder / "pristine"), "t/seed-0", quiet=True)
         with pytest.raises(Crash):
             run_task(task, crash_after(2 * every))
         _CRASHED[name] = (task, folder)

@@ -8,7 +8,7 @@ import pytest
 
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments.cli import main
-from fuzzyrl.experiments.config import expand_sweep, load_config, parse_config
+from fuzzyrl.experiments.config import BudgetSpec, PlotSpec, RewardSpec, expand_sweep, load_config, parse_config
 
 from .conftest import config_text, files_under, run_cli
 
@@ -17,17 +17,12 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 def test_valid_config_resolves_defaults(write_config):
     cfg = load_config(write_config(config_text()))
-    assert cfg.name == "t" and cfg.seeds == [0, 1]
-    assert cfg.budget == {
-        "steps": 4000,
-        "episodes": None,
-        "checkpoint_every": 1000,
-        "fast_path": "auto",
-    }
-    assert cfg.reward == {"kind": "env"}
-    assert cfg.metrics["record"] == ["mean_return_last_k", "mean_length_last_k", "eval_return"]
-    assert cfg.plot == {"x": "timesteps", "y": "mean_return_last_k", "smooth": 1}
-    assert cfg.agent_params == {"alpha": 0.5, "gamma": 1.0, "exploration": 0.1}
+    assert cfg.name == "t" and cfg.seeds == (0, 1)
+    assert cfg.budget == BudgetSpec(steps=4000, episodes=None, checkpoint_every=1000, fast_path="auto")
+    assert cfg.reward == RewardSpec(kind="env") and cfg.reward.to_dict() == {"kind": "env"}
+    assert cfg.metrics.record == ("mean_return_last_k", "mean_length_last_k", "eval_return")
+    assert cfg.plot == PlotSpec(x="timesteps", y="mean_return_last_k", smooth=1)
+    assert cfg.agent.kwargs() == {"alpha": 0.5, "gamma": 1.0, "exploration": 0.1}
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
@@ -39,10 +34,10 @@ def test_example_files_are_valid(path):
 def test_seed_table_and_sweep_grid(write_config):
     extra = '\n[sweep]\n"agent.alpha" = [0.1, 0.5]\n"agent.gamma" = [0.9, 1.0, 0.5]\n'
     cfg = load_config(write_config(config_text(seeds="{start = 3, count = 4}", extra=extra)))
-    assert cfg.seeds == [3, 4, 5, 6]
+    assert cfg.seeds == (3, 4, 5, 6)
     points = expand_sweep(cfg)
     assert len(points) == 6
-    assert {(p.agent["alpha"], p.agent["gamma"]) for p in points} == {
+    assert {(p.agent.params["alpha"], p.agent.params["gamma"]) for p in points} == {
         (a, g) for a in (0.1, 0.5) for g in (0.9, 1.0, 0.5)
     }
     assert points[0].variant_slug == "alpha=0.1,gamma=0.9"

@@ -33,7 +33,7 @@ def test_a_missing_schedule_is_one_config_error(write_config, exploration, match
 def test_epsilon_greedy_takes_a_plain_number_too(write_config):
     exploration = 'exploration = {kind = "epsilon_greedy", epsilon = 0.2}'
     text = config_text(seeds="[0]").replace("exploration = 0.1", exploration)
-    assert load_config(write_config(text)).agent["exploration"]["epsilon"] == 0.2
+    assert load_config(write_config(text)).agent.params["exploration"]["epsilon"] == 0.2
 
 
 def test_a_swept_fuzzy_reward_without_its_file_is_one_config_error(write_config):

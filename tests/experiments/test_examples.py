@@ -40,7 +40,7 @@ def test_example_reads_and_runs(path: Path, tmp_path: Path) -> None:
     full = parse_config(tomllib.loads(path.read_text(encoding="utf-8")), str(path), base_dir=EXAMPLES)
     assert len(expand_sweep(full)) >= 1  # the file as shipped is valid (its every grid point)
     cfg = parse_config(small(path), str(path), base_dir=EXAMPLES)
-    task = RunTask(cfg.to_dict(), 0, str(tmp_path / "run"), f"{cfg.name}/seed=0", quiet=True)
+    task = RunTask(cfg, 0, str(tmp_path / "run"), f"{cfg.name}/seed=0", quiet=True)
     payload = run_task(task)
     summary = payload["summary"]
     assert summary["timesteps"] == 120

@@ -72,7 +72,7 @@ def test_fuzzy_reward_config_resolves_the_fcl_path(write_config, tmp_path):
             "(built in parallel; works after merge)"
         )
     cfg = load_config(write_config(config_text(seeds="[0]", steps=1000, every=500, extra=EXTRA)))
-    assert cfg.reward["fcl"] == str((tmp_path / "cliff.fcl").resolve())
+    assert cfg.reward.fcl == str((tmp_path / "cliff.fcl").resolve())
     out = tmp_path / "out"
     assert (
         main(["run", str(tmp_path / "exp.toml"), "--out", str(out), "--quiet", "--workers", "1"])

@@ -134,7 +134,7 @@ def test_stop_resume_fql_on_mountaincar_checkpoints_at_episode_ends(tmp_path):
     data = _mountaincar(every=200)
     cfg = parse_config(data, "mc.toml", base_dir=tmp_path)
     ref = tmp_path / "ref"
-    run_task(RunTask(cfg.to_dict(), 3, str(ref), "mc/seed=3", quiet=True))
+    run_task(RunTask(cfg, 3, str(ref), "mc/seed=3", quiet=True))
     ends = np.cumsum(json.loads((ref / "episodes.json").read_text())["lengths"]).tolist()
 
     folder = tmp_path / "stopped"
@@ -146,7 +146,7 @@ def test_stop_resume_fql_on_mountaincar_checkpoints_at_episode_ends(tmp_path):
         if len(found) >= 2:
             raise _Stop
 
-    task = RunTask(cfg.to_dict(), 3, str(folder), "mc/seed=3", quiet=True)
+    task = RunTask(cfg, 3, str(folder), "mc/seed=3", quiet=True)
     with pytest.raises(_Stop):
         run_task(task, progress=stop_after_two)
     assert len(seen) >= 2 and all(t in ends for t in seen), (seen, ends)  # at episode ends
@@ -158,16 +158,16 @@ def test_stop_resume_fql_on_mountaincar_checkpoints_at_episode_ends(tmp_path):
 def test_checkpoint_every_0_means_no_checkpoints(tmp_path):
     data = _mountaincar(every=0)
     cfg = parse_config(data, "mc.toml", base_dir=tmp_path)
-    assert cfg.budget["checkpoint_every"] == 0
+    assert cfg.budget.checkpoint_every == 0
     folder = tmp_path / "run"
     made: list[bool] = []
-    task = RunTask(cfg.to_dict(), 3, str(folder), "mc/seed=3", quiet=True)
+    task = RunTask(cfg, 3, str(folder), "mc/seed=3", quiet=True)
     run_task(task, progress=lambda r, n: made.append((folder / "checkpoints").exists()
                                                      and any((folder / "checkpoints").glob("ckpt-*"))))
     assert made and not any(made)
     with_ck = parse_config(_mountaincar(every=200), "mc.toml", base_dir=tmp_path)
     other = tmp_path / "other"
-    run_task(RunTask(with_ck.to_dict(), 3, str(other), "mc/seed=3", quiet=True))
+    run_task(RunTask(with_ck, 3, str(other), "mc/seed=3", quiet=True))
     assert (folder / "episodes.json").read_bytes() == (other / "episodes.json").read_bytes()
     digest = [json.loads((f / "summary.json").read_text())["q_table_sha256"] for f in (folder, other)]
     assert digest[0] == digest[1]  # the same learning; the metric rows differ (one per checkpoint)
@@ -287,8 +287,9 @@ def test_fuzzy_partition_from_toml_runs_tabular(tmp_path):
     import tomllib
 
     cfg = parse_config(tomllib.loads(text), "exp.toml", base_dir=tmp_path)
-    assert cfg.env["wrappers"] == [{"kind": "fuzzy_partition", "fcl": str((tmp_path / "partition.fcl").resolve())}]
-    payload = run_task(RunTask(cfg.to_dict(), 0, str(tmp_path / "run"), "t/seed=0", quiet=True))
+    fcl = str((tmp_path / "partition.fcl").resolve())
+    assert cfg.env.to_dict()["wrappers"] == [{"kind": "fuzzy_partition", "fcl": fcl}]
+    payload = run_task(RunTask(cfg, 0, str(tmp_path / "run"), "t/seed=0", quiet=True))
     assert payload["summary"]["timesteps"] == 300
 
 
@@ -342,7 +343,7 @@ def test_an_env_with_get_state_is_checkpointed_mid_episode_and_resumes_identical
     text = _cartpole(3000, 250).replace('id = "CartPole-v1"', 'id = "fuzzyrl-test/SavableCartPole-v0"')
     cfg = parse_config(tomllib.loads(text), "exp.toml", base_dir=tmp_path)
     ref = tmp_path / "ref"
-    run_task(RunTask(cfg.to_dict(), 0, str(ref), "t/seed=0", quiet=True))
+    run_task(RunTask(cfg, 0, str(ref), "t/seed=0", quiet=True))
     folder = tmp_path / "stopped"
     seen: list[int] = []
 
@@ -351,7 +352,7 @@ def test_an_env_with_get_state_is_checkpointed_mid_episode_and_resumes_identical
         if len(set(seen)) >= 3:
             raise _Stop
 
-    task = RunTask(cfg.to_dict(), 0, str(folder), "t/seed=0", quiet=True)
+    task = RunTask(cfg, 0, str(folder), "t/seed=0", quiet=True)
     with pytest.raises(_Stop):
         run_task(task, progress=stop)
     assert sorted(set(seen)) == [250, 500, 750]  # at every multiple: mid-episode
@@ -372,14 +373,14 @@ def test_an_env_with_get_state_is_checkpointed_mid_episode_and_resumes_identical
 def test_a_tampered_episode_start_is_refused_and_the_previous_checkpoint_used(tmp_path, path, value, message):
     cfg = parse_config(_mountaincar(every=200), "mc.toml", base_dir=tmp_path)
     ref = tmp_path / "ref"
-    run_task(RunTask(cfg.to_dict(), 3, str(ref), "mc/seed=3", quiet=True))
+    run_task(RunTask(cfg, 3, str(ref), "mc/seed=3", quiet=True))
     folder = tmp_path / "stopped"
 
     def stop(run_id: str, steps: int) -> None:
         if len(list((folder / "checkpoints").glob("ckpt-*"))) >= 2:
             raise _Stop
 
-    task = RunTask(cfg.to_dict(), 3, str(folder), "mc/seed=3", quiet=True)
+    task = RunTask(cfg, 3, str(folder), "mc/seed=3", quiet=True)
     with pytest.raises(_Stop):
         run_task(task, progress=stop)
     newest = sorted((folder / "checkpoints").glob("ckpt-*"))[-1] / "state.json"
@@ -429,7 +430,7 @@ def test_any_wrappers_table_is_accepted_or_a_config_error(wrappers):
     except ConfigError as exc:
         assert "\n" not in str(exc) and str(exc).startswith("exp.toml")
     else:
-        assert cfg.env["wrappers"]
+        assert cfg.env.wrappers
 
 
 def test_too_many_states_are_refused_before_a_table_is_allocated():

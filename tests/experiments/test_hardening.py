@@ -310,7 +310,7 @@ def test_output_files_get_the_users_umask(write_config, tmp_path, umask, mode):
 # ---------------------------------------------------------------------- item 8: checkpoints
 def _crashed(cfg_text: str, write_config, folder: Path, k: int) -> RunTask:  # type: ignore[no-untyped-def]
     cfg = load_config(write_config(cfg_text))
-    task = RunTask(cfg.to_dict(), cfg.seeds[0], str(folder), "t/seed-0", quiet=True)
+    task = RunTask(cfg, cfg.seeds[0], str(folder), "t/seed-0", quiet=True)
     with pytest.raises(Exception, match=str(k)):
         run_task(task, crash_after(k))
     return task
@@ -343,7 +343,7 @@ def _outputs_after_resume(task: RunTask, capsys) -> tuple[dict[str, bytes], str]
 def test_truncated_newest_checkpoint_falls_back_to_the_previous_one(write_config, tmp_path, capsys):
     text = config_text(seeds="[0]", steps=3000, every=500, eval_every=1000)
     cfg = load_config(write_config(text))
-    ref = RunTask(cfg.to_dict(), 0, str(tmp_path / "ref"), "t/seed-0", quiet=True)
+    ref = RunTask(cfg, 0, str(tmp_path / "ref"), "t/seed-0", quiet=True)
     run_task(ref)
     task = _crashed(text, write_config, tmp_path / "c", 2000)
     newest = checkpoint.latest(Path(task.folder))

@@ -90,6 +90,6 @@ def test_a_non_finite_q_value_never_reaches_a_checkpoint(write_config, tmp_path)
     cfg = load_config(write_config(text.replace("weight = 0.5", "weight = 1e308")))
     folder = tmp_path / "run"
     with pytest.raises(NonFiniteError):
-        run_task(RunTask(cfg.to_dict(), 0, str(folder), "t/seed-0", quiet=True))
+        run_task(RunTask(cfg, 0, str(folder), "t/seed-0", quiet=True))
     written = files_under(folder) if folder.exists() else []
     assert not [p for p in written if p.suffix in (".zip", ".json")], written

@@ -22,8 +22,8 @@ def test_set_and_seeds_change_the_config(write_config):
         overrides=["budget.steps=20000", "agent.alpha=0.1", "env.kwargs.max_episode_steps=50", "agent.name=sarsa"],
         seeds=3,
     )
-    assert cfg.budget["steps"] == 20000 and cfg.agent["alpha"] == 0.1 and cfg.agent["name"] == "sarsa"
-    assert cfg.env["kwargs"] == {"max_episode_steps": 50} and cfg.seeds == [0, 1, 2]
+    assert cfg.budget.steps == 20000 and cfg.agent.params["alpha"] == 0.1 and cfg.agent.name == "sarsa"
+    assert cfg.env.kwargs == {"max_episode_steps": 50} and cfg.seeds == (0, 1, 2)
 
 
 @pytest.mark.parametrize(

@@ -110,7 +110,7 @@ def test_resume_after_a_crash_is_bit_identical(fast, write_config, tmp_path):
     cfg = load_config(
         write_config(config_text(seeds="[5]", steps=3000, every=500, fast=fast, eval_every=1000))
     )
-    task = RunTask(cfg.to_dict(), 5, str(tmp_path / "ref"), "t/seed-5", quiet=True)
+    task = RunTask(cfg, 5, str(tmp_path / "ref"), "t/seed-5", quiet=True)
     run_task(task)
     expected = run_outputs(tmp_path / "ref")
     metrics = read_metrics(tmp_path / "ref" / "metrics.csv")
@@ -158,7 +158,7 @@ def test_episode_budget_stops_on_episodes_and_resumes_exactly(write_config, tmp_
         "steps = 1000000", "steps = 1000000\nepisodes = 60"
     )
     cfg = load_config(write_config(text))
-    task = RunTask(cfg.to_dict(), 2, str(tmp_path / "ref"), "t/seed-2", quiet=True)
+    task = RunTask(cfg, 2, str(tmp_path / "ref"), "t/seed-2", quiet=True)
     run_task(task)
     rows = read_metrics(tmp_path / "ref" / "metrics.csv")
     assert rows["episodes"][-1] == 60 and rows["timesteps"][-1] < 10**6

@@ -49,7 +49,7 @@ def test_a_link_at_the_lock_file_is_refused_not_truncated(write_config, tmp_path
 
 def _crashed_run(write_config, folder: Path) -> RunTask:  # type: ignore[no-untyped-def]
     cfg = load_config(write_config(config_text(seeds="[0]", steps=2000, every=500)))
-    task = RunTask(cfg.to_dict(), 0, str(folder), "t/seed-0", quiet=True)
+    task = RunTask(cfg, 0, str(folder), "t/seed-0", quiet=True)
     with pytest.raises(Crash):
         run_task(task, crash_after(1000))
     return task

@@ -19,10 +19,11 @@ import numpy as np
 
 from fuzzyrl.errors import ConfigError, FuzzyRLError
 from fuzzyrl.experiments.estimate import agent_bytes
+from fuzzyrl.experiments.frozen import thaw
 from fuzzyrl.savefile import DEFAULT_LIMITS
 
 if TYPE_CHECKING:
-    from fuzzyrl.experiments.config import ExperimentConfig
+    from fuzzyrl.experiments.config import ExperimentConfig, RewardSpec
 
 
 def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
@@ -33,34 +34,35 @@ def build_env(cfg: ExperimentConfig, with_reward: bool = True) -> Any:
     from fuzzyrl.experiments.env_wrappers import apply_wrappers
     from fuzzyrl.experiments.gym_checkpoint import EpisodeStart, needs_episode_start
 
-    env = fuzzyrl.make(cfg.env["id"], **cfg.env["kwargs"])
-    if with_reward and cfg.reward.get("kind") == "fuzzy":
+    env = fuzzyrl.make(cfg.env.id, **thaw(cfg.env.kwargs))
+    if with_reward and cfg.reward.kind == "fuzzy":
         env = _fuzzy_reward(env, cfg.reward)  # inside the wrappers: it reads the env's own observation
-    env = apply_wrappers(env, cfg.env.get("wrappers", []))
+    env = apply_wrappers(env, thaw(cfg.env.wrappers or ()))
     return EpisodeStart(env) if needs_episode_start(env) else env  # checkpoints between episodes
 
 
-def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
+def _fuzzy_reward(env: Any, reward: RewardSpec) -> Any:
     """Wrap ``env`` with ``fuzzyrl.rewards.FuzzyRewardWrapper`` over the FCL system; the
     FCL file's inputs must be exactly the keys of ``reward.inputs``."""
     from fuzzyrl.experiments.expressions import compile_expression
     from fuzzyrl.fuzzy.fll import read_system_file
     from fuzzyrl.rewards import FuzzyRewardWrapper
 
-    system = read_system_file(Path(reward["fcl"]))  # an .fll file is read as FLL
+    fcl = str(reward.fcl)
+    system = read_system_file(Path(fcl))  # an .fll file is read as FLL
     if isinstance(system, dict):
         if len(system) != 1:
             raise ConfigError(
-                f"reward.fcl = {reward['fcl']!r} holds {len(system)} function blocks; "
+                f"reward.fcl = {fcl!r} holds {len(system)} function blocks; "
                 "use a file with one"
             )
         system = next(iter(system.values()))
-    spec = reward["inputs"]
+    spec = reward.inputs
     missing = [n for n in system.input_names if n not in spec]
     unknown = [k for k in spec if k not in system.input_names]
     if missing or unknown:
         raise ConfigError(
-            f"reward.inputs names {sorted(spec)}; the FCL file {reward['fcl']} has the inputs "
+            f"reward.inputs names {sorted(spec)}; the FCL file {fcl} has the inputs "
             f"{list(system.input_names)}" + (f" (missing: {', '.join(missing)})" if missing else "")
         )
     exprs = {k: compile_expression(v if isinstance(v, str) else f"obs[{int(v)}]") for k, v in spec.items()}
@@ -75,18 +77,19 @@ def _fuzzy_reward(env: Any, reward: dict[str, Any]) -> Any:
                 raise ConfigError(f"reward.inputs.{k}: {exc}") from None
         return values
 
-    kwargs: dict[str, Any] = {"mode": reward["mode"], "weight": reward.get("weight", 1.0),
-                              "source": Path(reward["fcl"]).name}
-    if reward.get("output") is not None:
-        kwargs["output"] = reward["output"]
+    kwargs: dict[str, Any] = {"mode": reward.mode, "weight": reward.weight, "source": Path(fcl).name}
+    if reward.output is not None:
+        kwargs["output"] = reward.output
     return FuzzyRewardWrapper(env, system, features=features, **kwargs)
 
 
 def build_agent(cfg: ExperimentConfig, env: Any, seed: int) -> Any:
-    """A fresh agent of ``cfg`` on ``env`` seeded with ``seed``."""
+    """A fresh agent of ``cfg`` on ``env`` seeded with ``seed``: the one place a config's
+    [agent] table becomes a learner (the config check, a run and a resumed run all come
+    here)."""
     from fuzzyrl.agents.registry import make_agent
 
-    return make_agent(cfg.agent["name"], env, seed=seed, **cfg.agent_params)
+    return make_agent(cfg.agent.name, env, seed=seed, **cfg.agent.kwargs())
 
 
 def learn_options(agent: Any, cfg: ExperimentConfig) -> dict[str, Any]:
@@ -108,13 +111,13 @@ def check_world(cfg: ExperimentConfig, env: Any, where: str) -> None:
     what the learner accepts (before the learner is built)."""
     from fuzzyrl.agents.registry import agent_class
 
-    name = cfg.agent["name"]
+    name = cfg.agent.name
     cls: Any = agent_class(name)
     check = getattr(cls, "check_spaces", None)
     if check is not None:
         try:
             check(env.observation_space, env.action_space,
-                  f"{where}: [agent] name = {name!r} with env.id = {cfg.env['id']!r}")  # fmt: skip
+                  f"{where}: [agent] name = {name!r} with env.id = {cfg.env.id!r}")  # fmt: skip
         except ConfigError as exc:
             from gymnasium import spaces
 
@@ -127,29 +130,30 @@ def check_world(cfg: ExperimentConfig, env: Any, where: str) -> None:
                               "bins (or kind = \"fuzzy_partition\" with an FCL file)") from None  # fmt: skip
 
 
-def check_buildable(cfg: ExperimentConfig) -> int:
+def check_buildable(cfg: ExperimentConfig) -> tuple[int, tuple[int | None, int | None]]:
     """Build the env and the agent once, so a bad env id, env kwarg or agent parameter is
     reported now, with the key it came from, rather than inside a worker; with a fuzzy
     reward also read the FCL file and take one step through the reward wrapper (inputs,
-    output, weight).  Returns the agent's array bytes (for the disk estimate)."""
-    where = cfg.source + (f" (sweep point {cfg.variant})" if cfg.variant else "")
+    output, weight).  Returns the agent's array bytes (for the disk estimate) and the number
+    of observation and action values of the world (``None``: continuous)."""
+    where = cfg.where
     try:
         env = build_env(cfg, with_reward=False)
     except FuzzyRLError as exc:
-        raise ConfigError(f"{where}: env.id = {cfg.env['id']!r}: {exc}") from None
+        raise ConfigError(f"{where}: env.id = {cfg.env.id!r}: {exc}") from None
     except Exception as exc:  # gymnasium raises TypeError etc. for bad kwargs
         raise ConfigError(
-            f"{where}: env = {cfg.env!r} cannot be built: {type(exc).__name__}: {exc}"
+            f"{where}: env = {cfg.env.to_dict()!r} cannot be built: {type(exc).__name__}: {exc}"
         ) from None
-    cfg.spaces = (space_cells(env.observation_space), space_cells(env.action_space))
+    spaces = (space_cells(env.observation_space), space_cells(env.action_space))
     try:
         check_world(cfg, env, where)
         size = _agent_size(cfg, env, where)
     finally:
         env.close()
-    if cfg.reward.get("kind") == "fuzzy":
+    if cfg.reward.kind == "fuzzy":
         _check_reward(cfg, where)
-    return size
+    return size, spaces
 
 
 def space_cells(space: Any) -> int | None:
@@ -195,15 +199,15 @@ def check_agent_arrays(agent: Any, where: str, cells: int = DEFAULT_LIMITS.cells
 
 def _agent_size(cfg: ExperimentConfig, env: Any, where: str) -> int:
     """Build the agent once (its parameters and ``budget.fast_path`` checked); its array bytes."""
-    check_table_size(env, f"{where}: [agent] name = {cfg.agent['name']!r} on env.id = {cfg.env['id']!r}")
+    check_table_size(env, f"{where}: [agent] name = {cfg.agent.name!r} on env.id = {cfg.env.id!r}")
     try:
         agent = build_agent(cfg, env, seed=cfg.seeds[0])
         learn_options(agent, cfg)
     except FuzzyRLError as exc:
-        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {exc}") from None
+        raise ConfigError(f"{where}: [agent] {cfg.agent.to_dict()!r}: {exc}") from None
     except Exception as exc:  # a learner's own check that is not a FuzzyRLError: still one line
-        raise ConfigError(f"{where}: [agent] {cfg.agent!r}: {type(exc).__name__}: {exc}") from None
-    check_agent_arrays(agent, f"{where}: [agent] name = {cfg.agent['name']!r}")
+        raise ConfigError(f"{where}: [agent] {cfg.agent.to_dict()!r}: {type(exc).__name__}: {exc}") from None
+    check_agent_arrays(agent, f"{where}: [agent] name = {cfg.agent.name!r}")
     return agent_bytes(agent)
 
 

@@ -74,7 +74,7 @@ import math
 import re
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -88,6 +88,7 @@ from fuzzyrl.experiments.estimate import (
     check_runs,
     estimate,
 )
+from fuzzyrl.experiments.frozen import Frozen, freeze, thaw
 from fuzzyrl.savefile import nesting_depth
 
 TOP_KEYS = (
@@ -168,33 +169,152 @@ class _Checker:
         return value
 
 
-@dataclass
-class ExperimentConfig:
-    """A validated experiment: every default filled in, paths absolute.
+class _Section:
+    """A checked [table]: typed, read-only attributes; ``section["key"]`` and
+    ``section.get("key")`` read it as the table it came from."""
 
-    ``sweep`` maps dotted keys (``"agent.alpha"``) to the values to try; :func:`expand_sweep`
-    turns it into one config per grid point.  ``variant`` names the grid point (empty for a
-    plain run).
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: thaw(getattr(self, f.name)) for f in fields(self)}  # type: ignore[arg-type]
+
+    def __getitem__(self, key: str) -> Any:
+        table = self.to_dict()
+        if key not in table:
+            raise KeyError(key)
+        return freeze(table[key])
+
+    def get(self, key: str, default: Any = None) -> Any:
+        try:
+            return self[key]
+        except KeyError:
+            return default
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.to_dict()
+
+
+@dataclass(frozen=True)
+class EnvSpec(_Section):
+    """``[env]``: the Gymnasium id, the ``make`` keyword arguments and the wrappers."""
+
+    id: str
+    kwargs: Frozen = field(default_factory=Frozen)
+    #: ``None``: none given (the resolved config of other runs stays as it was)
+    wrappers: tuple[Frozen, ...] | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out = {"id": self.id, "kwargs": thaw(self.kwargs)}
+        if self.wrappers is not None:
+            out["wrappers"] = thaw(self.wrappers)
+        return out
+
+
+@dataclass(frozen=True)
+class AgentSpec(_Section):
+    """``[agent]``: the registered learner's name and its constructor's keyword arguments,
+    as written in the file (a schedule table stays a table: the learner reads it)."""
+
+    name: str
+    params: Frozen = field(default_factory=Frozen)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, **thaw(self.params)}
+
+    def kwargs(self) -> dict[str, Any]:
+        """The learner's constructor keyword arguments (plain copies)."""
+        return thaw(self.params)
+
+
+@dataclass(frozen=True)
+class RewardSpec(_Section):
+    """``[reward]``: the world's reward, or a fuzzy reward from an FCL file."""
+
+    kind: str = "env"
+    fcl: str | None = None
+    inputs: Frozen = field(default_factory=Frozen)
+    mode: str = "replace"
+    weight: float = 1.0
+    output: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        if self.kind == "env":
+            return {"kind": "env"}
+        return super().to_dict()
+
+
+@dataclass(frozen=True)
+class BudgetSpec(_Section):
+    """``[budget]``: the run's steps and/or episodes, the checkpoint spacing, the loop."""
+
+    steps: int | None
+    episodes: int | None
+    checkpoint_every: int
+    fast_path: str | bool = "auto"
+
+
+@dataclass(frozen=True)
+class EvalSpec(_Section):
+    """``[eval]``: greedy evaluations every ``every`` steps."""
+
+    every: int = 0
+    episodes: int = 5
+    max_steps: int = 1000
+
+
+@dataclass(frozen=True)
+class MetricsSpec(_Section):
+    """``[metrics]``: the window of the running means and the columns recorded."""
+
+    window: int = 100
+    record: tuple[str, ...] = ()
+    tensorboard: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"window": self.window, "record": list(self.record)}
+        if self.tensorboard:  # only when asked: the resolved config of other runs stays as it was
+            out["tensorboard"] = True
+        return out
+
+
+@dataclass(frozen=True)
+class PlotSpec(_Section):
+    """``[plot]``: the curve drawn per experiment."""
+
+    x: str = "timesteps"
+    y: str = "mean_return_last_k"
+    smooth: int = 1
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """A validated experiment: every default filled in, paths absolute, read-only.
+
+    It is checked once, when the file is read (:func:`parse_config`), and then handed as it
+    is to the runner and its workers (local processes and Ray pickle it; it holds only
+    JSON-able values); nothing rebuilds or re-checks it.  ``sweep`` maps dotted keys
+    (``"agent.alpha"``) to the values to try; ``points`` holds one checked config per grid
+    point (:func:`expand_sweep`), each naming its point in ``variant``.
     """
 
     name: str
     description: str
-    seeds: list[int]
-    env: dict[str, Any]
-    agent: dict[str, Any]
-    reward: dict[str, Any]
-    budget: dict[str, Any]
-    eval: dict[str, Any]
-    metrics: dict[str, Any]
-    plot: dict[str, Any]
-    sweep: dict[str, list[Any]] = field(default_factory=dict)
-    variant: dict[str, Any] = field(default_factory=dict)
+    seeds: tuple[int, ...]
+    env: EnvSpec
+    agent: AgentSpec
+    reward: RewardSpec
+    budget: BudgetSpec
+    eval: EvalSpec
+    metrics: MetricsSpec
+    plot: PlotSpec
+    sweep: Frozen = field(default_factory=Frozen)
+    variant: Frozen = field(default_factory=Frozen)
     source: str = ""
     #: what running it costs (set when the file is read; not part of :meth:`to_dict`)
     estimate: Estimate | None = field(default=None, compare=False)
     #: the number of observation and action values of the world (``None``: continuous), set
     #: when the config is checked (for the estimate; not part of :meth:`to_dict`)
     spaces: tuple[int | None, int | None] = field(default=(None, None), compare=False, repr=False)
+    #: the checked grid points of ``sweep`` (empty without a sweep)
+    points: tuple[ExperimentConfig, ...] = field(default=(), compare=False, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """The resolved config as JSON-ready data (what ``experiment.json`` records)."""
@@ -202,31 +322,26 @@ class ExperimentConfig:
             "name": self.name,
             "description": self.description,
             "seeds": list(self.seeds),
-            "env": copy.deepcopy(self.env),
-            "agent": copy.deepcopy(self.agent),
-            "reward": copy.deepcopy(self.reward),
-            "budget": dict(self.budget),
-            "eval": dict(self.eval),
-            "metrics": copy.deepcopy(self.metrics),
-            "plot": dict(self.plot),
-            "sweep": copy.deepcopy(self.sweep),
-            "variant": copy.deepcopy(self.variant),
+            "env": self.env.to_dict(),
+            "agent": self.agent.to_dict(),
+            "reward": self.reward.to_dict(),
+            "budget": self.budget.to_dict(),
+            "eval": self.eval.to_dict(),
+            "metrics": self.metrics.to_dict(),
+            "plot": self.plot.to_dict(),
+            "sweep": thaw(self.sweep),
+            "variant": thaw(self.variant),
         }
 
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any], source: str = "") -> ExperimentConfig:
-        """Rebuild from :meth:`to_dict` output (already validated; no checks repeated)."""
-        return cls(source=source, **copy.deepcopy(dict(data)))
-
     @property
-    def agent_params(self) -> dict[str, Any]:
-        """The agent's constructor keyword arguments (everything in [agent] but ``name``)."""
-        return {k: v for k, v in self.agent.items() if k != "name"}
+    def where(self) -> str:
+        """Where the config came from, with its grid point (for messages)."""
+        return self.source + (f" (sweep point {thaw(self.variant)})" if self.variant else "")
 
     @property
     def variant_slug(self) -> str:
         """A folder-safe name of the grid point, e.g. ``alpha=0.1,gamma=0.9``; see :func:`value_slug`."""
-        return ",".join(f"{key.split('.')[-1]}={value_slug(value)}" for key, value in self.variant.items())
+        return ",".join(f"{key.split('.')[-1]}={value_slug(value)}" for key, value in thaw(self.variant).items())
 
 
 def _exact(value: Any) -> str:
@@ -384,10 +499,21 @@ def parse_config(
     raw_seeds = data.get("seeds", [0])
     key = "'seeds.count'" if isinstance(raw_seeds, dict) else "'seeds'"
     check_runs(points, _seed_count(chk, raw_seeds), limits, source, key if points == 1 else f"[sweep] × {key}")
-    cfg = ExperimentConfig(
-        name=name,
-        description=description,
-        seeds=_seeds(chk, raw_seeds),
+    head = {"name": name, "description": description, "seeds": tuple(_seeds(chk, raw_seeds)), "source": source}
+    cfg = _tables(chk, data, base, head, Frozen(sweep), Frozen())
+    size, spaces = check_buildable(cfg)
+    grid = _grid(data, base, head, sweep)
+    cfg = replace(cfg, spaces=spaces, points=grid, estimate=estimate(list(grid) or [replace(cfg, spaces=spaces)], size))
+    check_estimate(cfg.estimate, limits, source)  # type: ignore[arg-type]
+    return cfg
+
+
+def _tables(
+    chk: _Checker, data: Mapping[str, Any], base: Path, head: dict[str, Any], sweep: Frozen, variant: Frozen
+) -> ExperimentConfig:
+    """The config's tables, each checked by its parser (the one path the file and every
+    grid point take)."""
+    return ExperimentConfig(
         env=_env(chk, chk.table(data, "env", required=True), base),
         agent=_agent(chk, chk.table(data, "agent", required=True), base),
         reward=_reward(chk, chk.table(data, "reward"), base),
@@ -396,16 +522,31 @@ def parse_config(
         metrics=_metrics(chk, chk.table(data, "metrics")),
         plot=_plot(chk, chk.table(data, "plot")),
         sweep=sweep,
-        source=source,
+        variant=variant,
+        **head,
     )
-    size = check_buildable(cfg)
-    variants = expand_sweep(cfg)
-    if cfg.sweep:
-        for variant in variants:
-            check_buildable(variant)
-    cfg.estimate = estimate(variants, size)
-    check_estimate(cfg.estimate, limits, source)
-    return cfg
+
+
+def _grid(
+    data: Mapping[str, Any], base: Path, head: dict[str, Any], sweep: dict[str, list[Any]]
+) -> tuple[ExperimentConfig, ...]:
+    """One checked config per grid point of ``sweep``: the file's tables with the point's
+    values set, read by the same parsers as the file (a swept value outside its range is
+    reported with its grid point) and built once (:func:`check_buildable`)."""
+    if not sweep:
+        return ()
+    keys = list(sweep)
+    out = []
+    for combo in itertools.product(*(sweep[k] for k in keys)):
+        point = dict(zip(keys, combo, strict=True))
+        raw = copy.deepcopy({k: v for k, v in data.items() if k != "sweep"})
+        for key, value in point.items():
+            _set_dotted(raw, key, copy.deepcopy(value))
+        chk = _Checker(f"{head['source']} (sweep point {point})")
+        variant = _tables(chk, raw, base, head, Frozen(), Frozen(point))
+        _, spaces = check_buildable(variant)
+        out.append(replace(variant, spaces=spaces))
+    return tuple(out)
 
 
 def _seed_count(chk: _Checker, value: Any) -> int:
@@ -435,7 +576,7 @@ def _seeds(chk: _Checker, value: Any) -> list[int]:
     return seeds
 
 
-def _env(chk: _Checker, t: dict[str, Any], base: Path | None = None) -> dict[str, Any]:
+def _env(chk: _Checker, t: dict[str, Any], base: Path | None = None) -> EnvSpec:
     chk.keys(t, SECTION_KEYS["env"], "env.")
     if "id" not in t:
         raise chk.fail("the key 'env.id' is missing; e.g. id = \"fuzzyrl/CliffWorld-v0\"")
@@ -444,12 +585,12 @@ def _env(chk: _Checker, t: dict[str, Any], base: Path | None = None) -> dict[str
         raise chk.fail(f"'env.kwargs' = {kwargs!r} must be a table")
     env_id = chk.string("env.id", t["id"])
     check_env_kwargs(chk, env_id, kwargs)
-    out = {"id": env_id, "kwargs": dict(kwargs)}
+    wrappers = None
     if "wrappers" in t:  # only when given: the resolved config of other runs stays as it was
         from fuzzyrl.experiments.env_wrappers import check_wrappers
 
-        out["wrappers"] = check_wrappers(chk, t["wrappers"], base or Path.cwd())
-    return out
+        wrappers = freeze(check_wrappers(chk, t["wrappers"], base or Path.cwd()))
+    return EnvSpec(env_id, Frozen(kwargs), wrappers)
 
 
 _SIMPLE = (bool, int, float, str)
@@ -590,7 +731,7 @@ def _type_names(expected: tuple[type, ...]) -> str:
     return " or ".join(names[t] for t in expected)
 
 
-def _agent(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
+def _agent(chk: _Checker, t: dict[str, Any], base: Path) -> AgentSpec:
     import fuzzyrl.agents  # noqa: F401  (registers the agents)
     from fuzzyrl.agents.registry import AGENTS
 
@@ -601,24 +742,24 @@ def _agent(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
     name = chk.string("agent.name", t["name"], tuple(sorted(AGENTS)))
     chk.keys(t, agent_keys(name), "agent.")
     _check_agent_types(chk, name, t)
-    out = dict(t)
-    system = out.get("system")
+    params = {k: v for k, v in t.items() if k != "name"}
+    system = params.get("system")
     if isinstance(system, str) and system.endswith((".fcl", ".fll")):  # a rule base file, relative to the config
         path = Path(system) if Path(system).is_absolute() else base / system
         if not path.is_file():
             raise chk.fail(f"'agent.system' = {system!r}: no such FCL file ({path})")
-        out["system"] = str(path.resolve())
-    return out
+        params["system"] = str(path.resolve())
+    return AgentSpec(name, Frozen(params))
 
 
-def _reward(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
+def _reward(chk: _Checker, t: dict[str, Any], base: Path) -> RewardSpec:
     chk.keys(t, SECTION_KEYS["reward"], "reward.")
     kind = chk.string("reward.kind", t.get("kind", "env"), ("env", "fuzzy"))
     if kind == "env":
         extra = sorted(set(t) - {"kind"})
         if extra:
             raise chk.fail(f"'reward.{extra[0]}' is only allowed with reward.kind = \"fuzzy\"")
-        return {"kind": "env"}
+        return RewardSpec()
     if "fcl" not in t:
         raise chk.fail("the key 'reward.fcl' is missing; a fuzzy reward needs an FCL file")
     fcl = Path(chk.string("reward.fcl", t["fcl"]))
@@ -650,17 +791,10 @@ def _reward(chk: _Checker, t: dict[str, Any], base: Path) -> dict[str, Any]:
     output = t.get("output")
     if output is not None:
         chk.string("reward.output", output)
-    return {
-        "kind": "fuzzy",
-        "fcl": str(fcl.resolve()),
-        "inputs": dict(inputs),
-        "mode": mode,
-        "weight": float(weight),
-        "output": output,
-    }
+    return RewardSpec("fuzzy", str(fcl.resolve()), Frozen(inputs), mode, float(weight), output)
 
 
-def _budget(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
+def _budget(chk: _Checker, t: dict[str, Any]) -> BudgetSpec:
     chk.keys(t, SECTION_KEYS["budget"], "budget.")
     if "steps" not in t and "episodes" not in t:
         raise chk.fail("[budget] needs 'steps' or 'episodes' (or both); neither is given")
@@ -671,19 +805,19 @@ def _budget(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
     fast = t.get("fast_path", "auto")
     if fast not in ("auto", True, False):
         raise chk.fail(f"'budget.fast_path' = {fast!r} is not allowed; use \"auto\", true or false")
-    return {"steps": steps, "episodes": episodes, "checkpoint_every": every, "fast_path": fast}
+    return BudgetSpec(steps, episodes, every, fast)
 
 
-def _eval(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
+def _eval(chk: _Checker, t: dict[str, Any]) -> EvalSpec:
     chk.keys(t, SECTION_KEYS["eval"], "eval.")
-    return {
-        "every": chk.integer("eval.every", t.get("every", 0), 0),
-        "episodes": chk.integer("eval.episodes", t.get("episodes", 5), 1),
-        "max_steps": chk.integer("eval.max_steps", t.get("max_steps", 1000), 1),
-    }
+    return EvalSpec(
+        every=chk.integer("eval.every", t.get("every", 0), 0),
+        episodes=chk.integer("eval.episodes", t.get("episodes", 5), 1),
+        max_steps=chk.integer("eval.max_steps", t.get("max_steps", 1000), 1),
+    )
 
 
-def _metrics(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
+def _metrics(chk: _Checker, t: dict[str, Any]) -> MetricsSpec:
     chk.keys(t, SECTION_KEYS["metrics"], "metrics.")
     record = t.get("record", list(METRICS))
     if not isinstance(record, list) or not record:
@@ -696,22 +830,16 @@ def _metrics(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
     tensorboard = t.get("tensorboard", False)
     if not isinstance(tensorboard, bool):
         raise chk.fail(f"'metrics.tensorboard' = {tensorboard!r} must be true or false")
-    out: dict[str, Any] = {
-        "window": chk.integer("metrics.window", t.get("window", 100), 1),
-        "record": list(record),
-    }
-    if tensorboard:  # only when asked: the resolved config of other runs stays as it was
-        out["tensorboard"] = True
-    return out
+    return MetricsSpec(chk.integer("metrics.window", t.get("window", 100), 1), tuple(record), tensorboard)
 
 
-def _plot(chk: _Checker, t: dict[str, Any]) -> dict[str, Any]:
+def _plot(chk: _Checker, t: dict[str, Any]) -> PlotSpec:
     chk.keys(t, SECTION_KEYS["plot"], "plot.")
-    return {
-        "x": chk.string("plot.x", t.get("x", "timesteps"), X_AXES),
-        "y": chk.string("plot.y", t.get("y", "mean_return_last_k"), METRICS),
-        "smooth": chk.integer("plot.smooth", t.get("smooth", 1), 1),
-    }
+    return PlotSpec(
+        x=chk.string("plot.x", t.get("x", "timesteps"), X_AXES),
+        y=chk.string("plot.y", t.get("y", "mean_return_last_k"), METRICS),
+        smooth=chk.integer("plot.smooth", t.get("smooth", 1), 1),
+    )
 
 
 def _sweep(chk: _Checker, t: dict[str, Any]) -> dict[str, list[Any]]:
@@ -744,44 +872,9 @@ def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
 
 
 def expand_sweep(cfg: ExperimentConfig) -> list[ExperimentConfig]:
-    """One config per grid point of ``cfg.sweep`` (just ``cfg`` when there is no sweep).
-
-    Each variant is re-validated, so a swept value outside its range is reported with the
-    sweep key that produced it.
-    """
-    if not cfg.sweep:
-        return [cfg]
-    keys = list(cfg.sweep)
-    out = []
-    for combo in itertools.product(*(cfg.sweep[k] for k in keys)):
-        data = cfg.to_dict()
-        data["sweep"] = {}
-        data["variant"] = dict(zip(keys, combo, strict=True))
-        for key, value in data["variant"].items():
-            _set_dotted(data, key, value)
-        variant = ExperimentConfig.from_dict(data, source=cfg.source)
-        _recheck(variant, keys)
-        out.append(variant)
-    return out
-
-
-def _recheck(cfg: ExperimentConfig, keys: list[str]) -> None:
-    """Validate a sweep variant's changed tables again."""
-    chk = _Checker(f"{cfg.source} (sweep point {cfg.variant})")
-    sections = {k.split(".")[0] for k in keys}
-    base = Path(cfg.source).resolve().parent if cfg.source else Path.cwd()
-    if "agent" in sections:
-        cfg.agent = _agent(chk, cfg.agent, base)
-    if "reward" in sections:
-        cfg.reward = _reward(chk, {k: v for k, v in cfg.reward.items() if v is not None}, base)
-    if "budget" in sections:
-        cfg.budget = _budget(chk, {k: v for k, v in cfg.budget.items() if v is not None})
-    if "eval" in sections:
-        cfg.eval = _eval(chk, cfg.eval)
-    if "metrics" in sections:
-        cfg.metrics = _metrics(chk, cfg.metrics)
-    if "env" in sections:
-        cfg.env = _env(chk, cfg.env)
+    """One config per grid point of ``cfg.sweep`` (just ``cfg`` when there is no sweep),
+    each checked when the file was read."""
+    return list(cfg.points) if cfg.sweep else [cfg]
 
 
 # --------------------------------------------------------------------------- writing TOML

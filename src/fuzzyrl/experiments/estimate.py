@@ -96,13 +96,13 @@ def check_runs(n_points: int, n_seeds: int, limits: WorkLimits | None, where: st
 def episode_cap(cfg: Any) -> int | None:
     """The env's episode step limit: ``env.kwargs.max_episode_steps``, else its registration's
     (``None``: none)."""
-    cap = cfg.env["kwargs"].get("max_episode_steps")
+    cap = cfg.env.kwargs.get("max_episode_steps")
     if cap is None:
         import gymnasium
 
         from fuzzyrl.envs.registration import NAMESPACE
 
-        for env_id in (cfg.env["id"], f"{NAMESPACE}/{cfg.env['id']}"):
+        for env_id in (cfg.env.id, f"{NAMESPACE}/{cfg.env.id}"):
             if env_id in gymnasium.registry:
                 cap = gymnasium.registry[env_id].max_episode_steps
                 break
@@ -112,34 +112,34 @@ def episode_cap(cfg: Any) -> int | None:
 def run_steps(cfg: Any) -> int | None:
     """A run's step bound: ``budget.steps``, else episodes × the env's episode step limit."""
     budget = cfg.budget
-    if budget["steps"] is not None:
-        return int(budget["steps"])
+    if budget.steps is not None:
+        return int(budget.steps)
     cap = episode_cap(cfg)
-    return None if cap is None else int(budget["episodes"]) * cap
+    return None if cap is None else int(budget.episodes) * cap
 
 
 def eval_steps(cfg: Any, per_run: int) -> int:
     """An upper bound of one run's evaluation steps: evaluations (one per ``eval.every`` steps
     and one at the end) × ``eval.episodes`` × the episode cap (``eval.max_steps``, or the env's
     limit when smaller); 0 when ``eval_return`` is not recorded."""
-    if "eval_return" not in cfg.metrics["record"]:
+    if "eval_return" not in cfg.metrics.record:
         return 0
-    every = int(cfg.eval["every"])
+    every = int(cfg.eval.every)
     n_evals = (per_run // every if every > 0 else 0) + 1
-    cap = int(cfg.eval["max_steps"])
+    cap = int(cfg.eval.max_steps)
     env_cap = episode_cap(cfg)
-    return n_evals * int(cfg.eval["episodes"]) * (cap if env_cap is None else min(cap, env_cap))
+    return n_evals * int(cfg.eval.episodes) * (cap if env_cap is None else min(cap, env_cap))
 
 
 def _agent_value(cfg: Any, key: str) -> int | None:
     """``[agent] key``, or the learner's default for it (``None``: it has no such parameter)."""
-    n = cfg.agent.get(key)
+    n = cfg.agent.params.get(key)
     if n is None:
         import inspect
 
         from fuzzyrl.agents.registry import agent_class
 
-        par = inspect.signature(agent_class(cfg.agent["name"])).parameters.get(key)
+        par = inspect.signature(agent_class(cfg.agent.name)).parameters.get(key)
         n = None if par is None else par.default
     return None if not isinstance(n, int) or isinstance(n, bool) else n
 
@@ -178,14 +178,14 @@ def estimate(configs: list[Any], agent_size: int) -> Estimate:
         runs += n
         if per_run is None:
             unbounded = (
-                f"budget.episodes = {cfg.budget['episodes']:,} without budget.steps, on env.id = {cfg.env['id']!r} "
+                f"budget.episodes = {cfg.budget.episodes:,} without budget.steps, on env.id = {cfg.env.id!r} "
                 "which has no episode step limit"
             )
-            per_run = int(cfg.budget["episodes"]) * 100_000  # a guess for the disk figure only
+            per_run = int(cfg.budget.episodes) * 100_000  # a guess for the disk figure only
         evals += n * eval_steps(cfg, per_run)
         planning += n * planning_updates(cfg, per_run)
-        episodes = per_run if cfg.budget["episodes"] is None else min(per_run, int(cfg.budget["episodes"]))
-        every = min([e for e in (cfg.budget["checkpoint_every"], cfg.eval["every"]) if e > 0] or [per_run])
+        episodes = per_run if cfg.budget.episodes is None else min(per_run, int(cfg.budget.episodes))
+        every = min([e for e in (cfg.budget.checkpoint_every, cfg.eval.every) if e > 0] or [per_run])
         rows = math.ceil(per_run / every) + 1
         steps += n * per_run
         disk += n * (RUN_OVERHEAD + 4 * agent_size + EPISODE_BYTES * episodes + ROW_BYTES * rows)

@@ -37,6 +37,7 @@ import numpy as np
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.experiments import store
 from fuzzyrl.experiments.config import ExperimentConfig
+from fuzzyrl.experiments.frozen import thaw
 from fuzzyrl.experiments.runner import METRICS_CSV, RunTask, deliver, log_line
 
 EXPERIMENT = "experiment.json"
@@ -138,7 +139,7 @@ def plan(
         for seed in cfg.seeds:
             p.tasks.append(
                 RunTask(
-                    cfg.to_dict(),
+                    cfg,
                     seed,
                     str(p.folder / f"seed-{seed}"),
                     f"{p.label}/seed-{seed}",
@@ -185,10 +186,10 @@ def start_plan(p: Planned, executor: str, prov: dict[str, Any]) -> bool:
         return False
     doc = {
         "name": p.cfg.name,
-        "variant": p.cfg.variant,
+        "variant": thaw(p.cfg.variant),
         "config": p.cfg.to_dict(),
         "config_file": p.cfg.source,
-        "seeds": p.cfg.seeds,
+        "seeds": list(p.cfg.seeds),
         "executor": executor,
         "created": time.strftime("%Y-%m-%dT%H:%M:%S"),
         **prov,
@@ -253,7 +254,7 @@ def aggregate(p: Planned, payloads: Sequence[dict[str, Any]]) -> dict[str, Any]:
         }
     return {
         "name": p.cfg.name,
-        "variant": p.cfg.variant,
+        "variant": thaw(p.cfg.variant),
         "seeds": [pl["seed"] for pl in payloads],
         "runs": len(payloads),
         "timesteps": [pl["summary"]["timesteps"] for pl in payloads],
@@ -270,16 +271,16 @@ def draw_curve(p: Planned) -> Path | None:
     from fuzzyrl.experiments.plots import PER_EPISODE_METRIC, metric_grid, plot_episode_returns, plot_metric_runs
 
     metrics = [read_metrics(Path(t.folder) / METRICS_CSV) for t in p.tasks]
-    y = p.cfg.plot["y"]
+    y = p.cfg.plot.y
     if y == PER_EPISODE_METRIC:
         extra = {}
-        ev = metric_grid(metrics, p.cfg.plot["x"], "eval_return") if p.cfg.reward.get("kind") == "fuzzy" else None
+        ev = metric_grid(metrics, p.cfg.plot.x, "eval_return") if p.cfg.reward.kind == "fuzzy" else None
         if ev is not None:
             extra[f"{p.label}: eval return (the env's own reward)"] = ev
         drawn = plot_episode_returns(
             {f"{p.label}: training" if extra else p.label: [Path(t.folder) for t in p.tasks]},
-            p.folder / "curve.png", window=p.cfg.metrics["window"], x=p.cfg.plot["x"], reward=p.cfg.reward,
-            extra=extra, title=p.label, smooth=p.cfg.plot["smooth"],
+            p.folder / "curve.png", window=p.cfg.metrics.window, x=p.cfg.plot.x, reward=p.cfg.reward.to_dict(),
+            extra=extra, title=p.label, smooth=p.cfg.plot.smooth,
         )  # fmt: skip
         if drawn is not None:
             return drawn
@@ -289,9 +290,9 @@ def draw_curve(p: Planned) -> Path | None:
     return plot_metric_runs(
         {p.label: metrics},
         p.folder / "curve.png",
-        x=p.cfg.plot["x"],
+        x=p.cfg.plot.x,
         y=y,
-        smooth=p.cfg.plot["smooth"],
+        smooth=p.cfg.plot.smooth,
         title=p.label,
     )
 
@@ -379,7 +380,7 @@ def execute(
     tasks = [t for p in plans for t in p.tasks]
     owner = {t.run_id: p for p in plans for t in p.tasks}
     budgets = [
-        p.cfg.budget["steps"] if p.cfg.budget["episodes"] is None else None
+        p.cfg.budget.steps if p.cfg.budget.episodes is None else None
         for p in plans
         for _ in p.tasks
     ]
@@ -420,7 +421,7 @@ def write_sweep_index(
     from fuzzyrl.experiments.plots import PER_EPISODE_METRIC, plot_episode_returns, plot_metric_runs
 
     points = [
-        {"variant": p.cfg.variant, "folder": p.folder.name, "final": s["final"]}
+        {"variant": thaw(p.cfg.variant), "folder": p.folder.name, "final": s["final"]}
         for p, s in zip(plans, summaries, strict=True)
     ]
     root = out_root / cfg.name
@@ -428,23 +429,23 @@ def write_sweep_index(
         p.cfg.variant_slug or "base": [read_metrics(Path(t.folder) / METRICS_CSV) for t in p.tasks]
         for p in plans
     }
-    by_episode = cfg.plot["y"] == PER_EPISODE_METRIC and plot_episode_returns(
+    by_episode = cfg.plot.y == PER_EPISODE_METRIC and plot_episode_returns(
         {p.cfg.variant_slug or "base": [Path(t.folder) for t in p.tasks] for p in plans},
-        root / "sweep.png", window=cfg.metrics["window"], x=cfg.plot["x"], reward=cfg.reward,
-        title=f"{cfg.name}: sweep", smooth=cfg.plot["smooth"],
+        root / "sweep.png", window=cfg.metrics.window, x=cfg.plot.x, reward=cfg.reward.to_dict(),
+        title=f"{cfg.name}: sweep", smooth=cfg.plot.smooth,
     )  # fmt: skip
     try:
         if not by_episode:
             plot_metric_runs(
                 curves,
                 root / "sweep.png",
-                x=cfg.plot["x"],
-                y=cfg.plot["y"],
-                smooth=cfg.plot["smooth"],
+                x=cfg.plot.x,
+                y=cfg.plot.y,
+                smooth=cfg.plot.smooth,
                 title=f"{cfg.name}: sweep",
             )
     except (KeyError, ValueError):
         pass
     return store.write_json(
-        root / "sweep.json", {"name": cfg.name, "grid": cfg.sweep, "points": points}
+        root / "sweep.json", {"name": cfg.name, "grid": thaw(cfg.sweep), "points": points}
     )

@@ -87,14 +87,14 @@ def _mean_last(values: list[Any], k: int) -> float | None:
 
 def metrics_row(agent: Any, cfg: ExperimentConfig, eval_return: float | None) -> dict[str, Any]:
     """The metric row after a chunk (``None`` where a value does not exist yet)."""
-    k = cfg.metrics["window"]
+    k = cfg.metrics.window
     row: dict[str, Any] = {"timesteps": agent.num_timesteps, "episodes": len(agent.episode_returns)}
     values = {
         "mean_return_last_k": _mean_last(agent.episode_returns, k),
         "mean_length_last_k": _mean_last(agent.episode_lengths, k),
         "eval_return": eval_return,
     }
-    for name in cfg.metrics["record"]:
+    for name in cfg.metrics.record:
         row[name] = values[name]
     return row
 
@@ -108,9 +108,10 @@ def rows_to_columns(rows: list[dict[str, Any]]) -> dict[str, list[Any]]:
 # --------------------------------------------------------------------------- the loop
 @dataclass
 class RunTask:
-    """One (config, seed) run and where it writes."""
+    """One (config, seed) run and where it writes.  ``config`` is the checked config itself
+    (pickled to a worker process or a Ray task as it is; never re-read or re-checked)."""
 
-    config: dict[str, Any]
+    config: ExperimentConfig
     seed: int
     folder: str
     run_id: str
@@ -122,10 +123,10 @@ class RunTask:
 class _Budget:
     def __init__(self, cfg: ExperimentConfig) -> None:
         b = cfg.budget
-        self.steps: int | None = b["steps"]
-        self.episodes: int | None = b["episodes"]
-        self.every: int = b["checkpoint_every"]
-        self.eval_every: int = cfg.eval["every"]
+        self.steps: int | None = b.steps
+        self.episodes: int | None = b.episodes
+        self.every: int = b.checkpoint_every
+        self.eval_every: int = cfg.eval.every
 
     def done(self, agent: Any) -> bool:
         return (self.steps is not None and agent.num_timesteps >= self.steps) or (
@@ -151,7 +152,7 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     if task.resume and (folder / SUMMARY).is_file():
         log_line(task.run_id, "already finished; nothing to resume", task.quiet)
         return collect(task)
-    cfg = ExperimentConfig.from_dict(task.config)
+    cfg = task.config
     if task.resume:
         _remove_stale_temporaries(folder)
     start = time.perf_counter()
@@ -159,10 +160,11 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     env.reset(seed=0)
     checkpoint.env_state(env)  # fail now, not at the first checkpoint, if it cannot be saved
     log = checkpoint.RunLog(folder)
+    agent = build_agent(cfg, env, task.seed)  # the fresh run, or the parameters a checkpoint must have
     ck = None
     if task.resume:
         ck = checkpoint.resume(
-            folder, env, _checkpoint_loader(cfg, env, task.seed), log, lambda m: log_line(task.run_id, m, task.quiet)
+            folder, env, _checkpoint_loader(agent, env, task.seed), log, lambda m: log_line(task.run_id, m, task.quiet)
         )
     if ck is not None:
         agent, rows = ck.agent, ck.rows
@@ -170,7 +172,6 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
     else:
         if folder.is_dir():
             log.start()
-        agent = build_agent(cfg, env, task.seed)
         rows = []
         log_line(task.run_id, "started", task.quiet)
     resumed_at = None if ck is None else ck.checkpoint.timesteps
@@ -193,7 +194,7 @@ def run_task(task: RunTask, progress: Progress | None = None) -> dict[str, Any]:
 def _event_writer(cfg: ExperimentConfig, folder: Path, resumed_at: int | None) -> Any:
     """The TensorBoard event file of a run with ``metrics.tensorboard`` (``None`` without);
     a resumed one drops what the killed session wrote past the checkpoint."""
-    if not cfg.metrics.get("tensorboard"):
+    if not cfg.metrics.tensorboard:
         return None
     from fuzzyrl.experiments.tensorboard import FOLDER, EventWriter
 
@@ -227,12 +228,12 @@ def _learn_loop(
             continue
         due = finished or (budget.eval_every > 0 and t % budget.eval_every == 0)
         ev = None
-        if due and "eval_return" in cfg.metrics["record"]:
+        if due and "eval_return" in cfg.metrics.record:
             ev = evaluate(
                 agent,
                 eval_env,
-                cfg.eval["episodes"],
-                cfg.eval["max_steps"],
+                cfg.eval.episodes,
+                cfg.eval.max_steps,
                 eval_seed(task.seed, t),
             )
         rows.append(metrics_row(agent, cfg, ev))
@@ -278,10 +279,10 @@ def held_arrays(agent: Any) -> list[tuple[str, np.ndarray]]:
 
 def _reward_source(cfg: ExperimentConfig) -> str:
     r = cfg.reward
-    if r.get("kind") == "fuzzy":
-        return (f"the env's reward and the fuzzy reward {Path(r['fcl']).name!r} "
-                f"(mode {r.get('mode')}, weight {r.get('weight', 1.0):g})")
-    return f"the rewards of {cfg.env['id']}"
+    if r.kind == "fuzzy":
+        return (f"the env's reward and the fuzzy reward {Path(str(r.fcl)).name!r} "
+                f"(mode {r.mode}, weight {r.weight:g})")
+    return f"the rewards of {cfg.env.id}"
 
 
 def check_finite(agent: Any, t0: int, n_episodes: int = 0, source: str = "the rewards") -> None:
@@ -311,13 +312,12 @@ def _check_row(row: dict[str, Any], t: int) -> None:
             raise NonFiniteError(f"step {t:,}: the metric {name} is {value}")
 
 
-def _checkpoint_loader(cfg: ExperimentConfig, env: Any, seed: int) -> Callable[[Path], Any]:
-    """Load a checkpoint's agent, refusing one whose parameters or seed are not the run's own
-    (a tampered checkpoint could otherwise ask for any amount of work per step)."""
-    from fuzzyrl.agents.registry import agent_class
-
-    cls: Any = agent_class(cfg.agent["name"])
-    expected = store.jsonable(build_agent(cfg, env, seed).get_parameters())
+def _checkpoint_loader(fresh: Any, env: Any, seed: int) -> Callable[[Path], Any]:
+    """Load a checkpoint's agent, refusing one whose parameters or seed are not those of
+    ``fresh``, the run's agent built from its config (a tampered checkpoint could otherwise
+    ask for any amount of work per step)."""
+    cls: Any = type(fresh)
+    expected = store.jsonable(fresh.get_parameters())
 
     def load(path: Path) -> Any:
         agent = cls.load(path, env=env)
