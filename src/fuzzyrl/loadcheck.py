@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -168,6 +169,27 @@ class Loaded:
             raise self.fail(f"{name} = {brief(value)} is not in the observation space {space}")
         return value
 
+    def declared(
+        self, arrays: Mapping[str, np.ndarray], schema: Mapping[str, SavedArray], sizes: Mapping[str, int],
+        common: tuple[str, ...] = (),
+    ) -> dict[str, np.ndarray]:
+        """The arrays of a file checked against a learner's declarations (:class:`SavedArray`):
+        a declared array missing (unless optional) or an array nobody declared (beside
+        ``common``) is refused, and each is checked in the declared order."""
+        bound = dict(sizes)
+        unknown = sorted(set(arrays) - declared_names(schema, bound) - set(common))
+        if unknown:
+            raise self.fail(f"holds the arrays {unknown}, which this learner does not save")
+        out: dict[str, np.ndarray] = {}
+        for key, spec in schema.items():
+            for name in spec.names(key, bound):
+                if name not in arrays:
+                    if spec.optional:
+                        continue
+                    raise self.fail(f"array {name!r} is missing")
+                out[name] = spec.check(self, name, arrays[name], bound)
+        return out
+
     # ------------------------------------------------------------------ building
     def build(self, make: Callable[[], Any], what: str) -> Any:
         """Call ``make()`` (a learner's constructor with the saved parameters), turning the
@@ -201,6 +223,70 @@ class Loaded:
         except (TypeError, ValueError, KeyError, OverflowError, AttributeError) as exc:
             raise self.fail(f"{name} is malformed ({type(exc).__name__}: {exc})") from None
         return np.random.Generator(bitgen)
+
+
+#: what a saved array's values must be (see :class:`SavedArray`)
+VALUES = ("any", "finite", "counts", "nonnegative", "probabilities", "indices")
+
+
+@dataclass(frozen=True)
+class SavedArray:
+    """One array a learner saves, declared as data: its dtype, its shape in terms of the
+    learner's sizes and what its values must be.  :meth:`Loaded.declared` checks every
+    array of a file against its learner's declarations, before anything is restored.
+
+    ``shape`` entries are integers, ``-1`` (any length) or size names: a name the learner's
+    sizes give (``"S"``: its states) must match; any other name is bound by the first array
+    that uses it (``"K"``: the blocks of a database) and must match in the later ones.
+    ``values``: ``"finite"`` (no NaN, no ±inf), ``"counts"`` (integers ≥ 0),
+    ``"nonnegative"`` (numbers ≥ 0), ``"probabilities"`` (in [0, 1], summing to 1),
+    ``"indices"`` (integers in ``range(sizes[bound])``; ``-1`` too with ``none``).
+    ``each``: the name holds ``{k}`` and stands for one array per ``k`` in
+    ``range(sizes[each])``.  ``optional``: saved only sometimes (an episode in progress).
+    """
+
+    dtype: str | None = None
+    shape: tuple[int | str, ...] | None = None
+    values: str = "any"
+    bound: str | None = None
+    none: bool = False
+    each: str | None = None
+    optional: bool = False
+
+    def __post_init__(self) -> None:  # a declaration's own mistake, not a file's
+        if self.values not in VALUES or (self.values == "indices") != (self.bound is not None):
+            raise ValueError(f"SavedArray: values={self.values!r}, bound={self.bound!r}")
+
+    def names(self, name: str, sizes: Mapping[str, int]) -> list[str]:
+        """The saved names it stands for."""
+        return [name] if self.each is None else [name.format(k=k) for k in range(sizes[self.each])]
+
+    def check(self, chk: Loaded, name: str, arr: np.ndarray, sizes: dict[str, int]) -> np.ndarray:
+        """``arr`` checked (``sizes`` gains the sizes it binds)."""
+        if self.dtype is not None and arr.dtype != np.dtype(self.dtype):
+            raise chk.fail(f"{name} has dtype {arr.dtype}, expected {np.dtype(self.dtype)}")
+        if self.shape is not None:
+            want = [d if isinstance(d, int) else sizes.get(d, -1) for d in self.shape]
+            chk.array({name: arr}, name, tuple(want))
+            for d, n in zip(self.shape, arr.shape, strict=True):
+                if isinstance(d, str):
+                    sizes.setdefault(d, int(n))
+        if self.values == "finite":
+            chk.finite(name, arr)
+        elif self.values == "counts":
+            chk.counts(name, arr)
+        elif self.values == "nonnegative":
+            chk.within(name, arr, 0.0, math.inf)
+        elif self.values == "probabilities":
+            chk.probabilities(name, arr)
+        elif self.values == "indices":
+            chk.indices(name, arr, sizes[str(self.bound)], minus_one=self.none)
+        return arr
+
+
+def declared_names(schema: Mapping[str, SavedArray], sizes: Mapping[str, int]) -> set[str]:
+    """Every array name ``schema`` declares, for a learner of ``sizes``."""
+    return {n for key, spec in schema.items() for n in spec.names(key, sizes)}
 
 
 def brief(value: Any) -> str:

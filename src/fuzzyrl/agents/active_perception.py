@@ -42,7 +42,7 @@ from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent, restored_observation
 from fuzzyrl.agents.step_size import StepSize, make_step_size
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.loadcheck import Loaded, SavedArray
 
 
 @register_agent
@@ -67,6 +67,12 @@ class ActivePerception(InteractiveAgent, Persistent):
         "Discrete actions, in an env whose unwrapped env has a perception (n_configs, n_views, perceive(obs, c))"
     )
     saved_state_keys: ClassVar[frozenset[str]] = frozenset({"obs", "n_configs", "n_views"})
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {  # I: internal states, C: configurations
+        "q_table": SavedArray("float64", ("I", "A"), "finite"),
+        "visits": SavedArray("int64", ("I", "A"), "counts"),
+        "suppressions": SavedArray("int64", ("I",), "counts"),
+        "lion_counts": SavedArray("int64", ("C",), "counts"),
+    }
 
     def __init__(
         self,
@@ -229,8 +235,10 @@ class ActivePerception(InteractiveAgent, Persistent):
         return {"obs": obs, "n_configs": self.n_configs, "n_views": self.n_views}
 
     def _state_arrays(self) -> dict[str, np.ndarray]:
-        return {"q_table": self.q_table, "visits": self.visits, "suppressions": self.suppressions,
-                "lion_counts": self.lion_counts}  # fmt: skip
+        return {name: getattr(self, name) for name in self.saved_arrays}
+
+    def saved_sizes(self) -> dict[str, int]:
+        return {"I": int(self.q_table.shape[0]), "A": int(self.q_table.shape[1]), "C": int(self.n_configs)}
 
     @classmethod
     def _rebuild(
@@ -245,11 +253,8 @@ class ActivePerception(InteractiveAgent, Persistent):
     def _restore_state(self, chk: Loaded, st: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
         if (self.n_configs, self.n_views) != (st["n_configs"], st["n_views"]):
             raise chk.fail(f"saved for another perception ({st['n_configs']!r:.20} × {st['n_views']!r:.20})")
-        for name in ("q_table", "visits", "suppressions", "lion_counts"):
-            target = getattr(self, name)
-            arr = chk.array(arrays, name, target.shape, target.dtype)
-            chk.finite(name, arr) if name == "q_table" else chk.counts(name, arr)
-            target[...] = arr
+        for name in self.saved_arrays:  # each checked against saved_arrays
+            getattr(self, name)[...] = arrays[name]
         obs = st["obs"]
         self._obs = None
         if obs is not None and env is not None:

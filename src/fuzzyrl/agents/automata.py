@@ -58,7 +58,7 @@ from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent, restored_observation
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.loadcheck import Loaded, SavedArray
 
 SUCCESS_THRESHOLD = 0.0  # a reward above this is "positive reinforcement"
 
@@ -76,8 +76,9 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
     name: ClassVar[str] = "immediate"
     family: ClassVar[str] = "immediate"
     accepts: ClassVar[str] = "Discrete actions (observations are not looked at)"
-    #: the arrays :meth:`save` writes and :meth:`load` restores (attribute names).
-    state_arrays: ClassVar[tuple[str, ...]] = ()
+    #: the arrays :meth:`save` writes and :meth:`load` restores: the learner's own (attribute
+    #: names, declared by each learner) and the observation the next action answers
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {"obs": SavedArray(optional=True)}
     saved_state_keys: ClassVar[frozenset[str]] = frozenset({"obs_kind"})
     #: the fewest actions the learner can choose between
     min_actions: ClassVar[int] = 1
@@ -182,6 +183,14 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
         kind = None if self._obs is None else ("scalar" if np.ndim(self._obs) == 0 else "array")
         return {"obs_kind": kind}
 
+    @property
+    def state_arrays(self) -> tuple[str, ...]:
+        """The learner's own arrays (attribute names): :attr:`saved_arrays` but the observation."""
+        return tuple(name for name in self.saved_arrays if name != "obs")
+
+    def saved_sizes(self) -> dict[str, int]:
+        return {"A": self.n_actions}
+
     def _state_arrays(self) -> dict[str, np.ndarray]:
         arrays = {name: np.asarray(getattr(self, name)) for name in self.state_arrays}
         if self._obs is not None:
@@ -199,11 +208,10 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
         return chk.build(lambda: cls(env, seed=seed, **params, **build), cls.__name__)
 
     def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
-        """The learner's arrays (checked by :meth:`check_loaded`) and the observation the next
-        action answers."""
+        """The learner's arrays (checked against :attr:`saved_arrays`, their relations by
+        :meth:`check_loaded`) and the observation the next action answers."""
         for name in self.state_arrays:
-            current = getattr(self, name)
-            current[...] = chk.array(arrays, name, current.shape, current.dtype)
+            getattr(self, name)[...] = arrays[name]
         self.check_loaded(chk)
         kind = state["obs_kind"]
         if kind not in (None, "scalar", "array"):
@@ -216,9 +224,8 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
             self._obs = restored_observation(chk, "obs", obs[0].item() if kind == "scalar" else obs, env)
 
     def check_loaded(self, chk: Loaded) -> None:
-        """Refuse restored arrays the learner cannot run on (here: any non-finite value)."""
-        for name in self.state_arrays:
-            chk.finite(name, getattr(self, name))
+        """Refuse restored arrays whose relations the learner cannot run on (each array is
+        checked on its own against :attr:`saved_arrays` first)."""
 
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={val!r}" for k, val in self.get_parameters().items())
@@ -262,7 +269,10 @@ class LinearRewardPenalty(ImmediateReinforcementAgent):
 
     name: ClassVar[str] = "l_rp"
     accepts: ClassVar[str] = "Discrete actions, at least 2 (observations are not looked at)"
-    state_arrays: ClassVar[tuple[str, ...]] = ("p",)
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {
+        "p": SavedArray("float64", ("A",), "probabilities"),  # finite, in [0, 1], summing to 1
+        **ImmediateReinforcementAgent.saved_arrays,
+    }
     min_actions: ClassVar[int] = 2
 
     def __init__(
@@ -303,9 +313,6 @@ class LinearRewardPenalty(ImmediateReinforcementAgent):
 
     def get_parameters(self) -> dict[str, Any]:
         return {"a": self.a, "b": self.b, "p_init": self._p_init, "n_actions": self.n_actions}
-
-    def check_loaded(self, chk: Loaded) -> None:
-        chk.probabilities("p", self.p)  # finite, in [0, 1], summing to 1
 
 
 @register_agent
@@ -365,7 +372,11 @@ class IntervalEstimation(ImmediateReinforcementAgent):
 
     name: ClassVar[str] = "interval_estimation"
     accepts: ClassVar[str] = "Discrete actions and rewards in [0, 1] (observations are not looked at)"
-    state_arrays: ClassVar[tuple[str, ...]] = ("trials", "successes")
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {
+        "trials": SavedArray("int64", ("A",), "counts"),
+        "successes": SavedArray("float64", ("A",), "nonnegative"),
+        **ImmediateReinforcementAgent.saved_arrays,
+    }
 
     def __init__(
         self, env: Any = None, z: float = 1.96, seed: int | None = None, n_actions: int | None = None
@@ -397,9 +408,6 @@ class IntervalEstimation(ImmediateReinforcementAgent):
         return {"z": self.z, "n_actions": self.n_actions}
 
     def check_loaded(self, chk: Loaded) -> None:
-        super().check_loaded(chk)
-        chk.counts("trials", self.trials)
-        chk.within("successes", self.successes, 0.0, np.inf)
         over = np.flatnonzero(self.successes > self.trials)
         if over.size:
             raise chk.fail(f"successes exceed trials at action {int(over[0])}")

@@ -58,7 +58,7 @@ from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.step_size import VisitCountStepSize
 from fuzzyrl.envs.tabular import ChangingLayouts
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.loadcheck import Loaded, SavedArray
 
 _MODEL_ARRAYS = {
     "model_next": np.int64, "model_reward": np.float64, "model_terminal": np.bool_,
@@ -211,14 +211,25 @@ class DynaQ(QLearning):
             "plan_untried": self.plan_untried,
         }
 
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {
+        **QLearning.saved_arrays,
+        "model_next": SavedArray("int64", ("S", "A"), "indices", bound="S", none=True),  # -1: not modelled
+        "model_reward": SavedArray("float64", ("S", "A"), "finite"),
+        "model_terminal": SavedArray("bool", ("S", "A")),
+        "last_tried": SavedArray("int64", ("S", "A"), "counts"),
+        "planning_pairs": SavedArray("int64", ("SA",), "indices", bound="SA"),
+        "model_counters": SavedArray("int64", (2,), "counts"),
+    }
+
     def _state_arrays(self) -> dict[str, np.ndarray]:
         """The Q-table and visits, and the model, ``last_tried``, the planning list and the counters."""
         return {**super()._state_arrays(), **{name: getattr(self, name) for name in _MODEL_ARRAYS}}
 
+    def saved_sizes(self) -> dict[str, int]:
+        return {**super().saved_sizes(), "SA": self.n_states * self.n_actions}
+
     def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
-        """Put back the model too (shapes, dtypes and every index checked)."""
-        for name, dtype in _MODEL_ARRAYS.items():
-            chk.array(arrays, name, getattr(self, name).shape, dtype)
+        """Put back the model too (its arrays checked against saved_arrays, their relations here)."""
         _check_model(chk, arrays, self.n_states, self.n_actions)
         super()._restore_state(chk, state, arrays, env)
         for name in _MODEL_ARRAYS:
@@ -226,14 +237,13 @@ class DynaQ(QLearning):
 
 
 def _check_model(chk: Loaded, arrays: dict[str, np.ndarray], n_s: int, n_a: int) -> None:
-    """A saved model the loops can index: next states in ``[-1, S)``, finite rewards, the
+    """The relations of a saved model's arrays (each checked against ``saved_arrays``): the
     planning list exactly the modelled pairs, ``last_tried`` within the model's clock."""
     n_pairs = chk.integer("model_counters[0]", arrays["model_counters"][dyna_fast.CT_PAIRS], 0, n_s * n_a)
     steps = chk.integer("model_counters[1]", arrays["model_counters"][dyna_fast.CT_MODEL_STEPS])
-    modelled = np.flatnonzero(chk.indices("model_next", arrays["model_next"], n_s, minus_one=True).ravel() >= 0)
-    chk.finite("model_reward", arrays["model_reward"])
+    modelled = np.flatnonzero(arrays["model_next"].ravel() >= 0)
     chk.within("last_tried", arrays["last_tried"], 0, steps)
-    listed = chk.indices("planning_pairs", arrays["planning_pairs"], n_s * n_a)[:n_pairs]
+    listed = arrays["planning_pairs"][:n_pairs]
     if np.unique(listed).size != n_pairs or not np.array_equal(np.sort(listed), modelled):
         raise chk.fail(f"the planning list's {n_pairs} pairs are not the {modelled.size} pairs in the model")
 

@@ -74,7 +74,7 @@ from fuzzyrl.fuzzy import FuzzySystem, LinguisticVariable, SugenoSystem, Term, c
 from fuzzyrl.fuzzy import membership as _mf
 from fuzzyrl.fuzzy.kernels import fire_strengths
 from fuzzyrl.fuzzy.rules import Rule
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.loadcheck import Loaded, SavedArray
 
 __all__ = ["FuzzyQLearning"]
 
@@ -474,6 +474,15 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
             "credit": self.credit,
         }
 
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {  # per output k: its candidates and their q-values
+        "candidates_{k}": SavedArray(None, ("rules", -1), "finite", each="outputs"),
+        "q_{k}": SavedArray(None, ("rules", -1), "finite", each="outputs"),
+        "obs": SavedArray(None, None, "finite", optional=True),  # the observation of the step in progress
+    }
+
+    def saved_sizes(self) -> dict[str, int]:
+        return {"rules": int(self.m), "outputs": len(self.a)}
+
     def _state_arrays(self) -> dict[str, np.ndarray]:
         arrays: dict[str, np.ndarray] = {}
         for o in range(len(self.a)):
@@ -511,12 +520,12 @@ class FuzzyQLearning(CompiledLoopAgent, Persistent):
                                      seed=seed, credit=params.get("credit"), **build), cls.__name__)  # fmt: skip
 
     def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
-        qs = [chk.finite(f"q_{k}", chk.array(arrays, f"q_{k}", self.a[k].shape)) for k in range(len(self.a))]
+        qs = [chk.array(arrays, f"q_{k}", self.a[k].shape) for k in range(len(self.a))]  # finite: saved_arrays
         for k, q in enumerate(qs):
             self.q[k] = q.astype(np.float64).copy()
         self._obs = None
         if "obs" in arrays and env is not None:
-            obs = chk.finite("obs", chk.array(arrays, "obs", env.observation_space.shape))
+            obs = chk.array(arrays, "obs", env.observation_space.shape)  # finite: saved_arrays
             self._enter(obs)
 
     def __repr__(self) -> str:

@@ -36,6 +36,7 @@ from fuzzyrl import validation as v
 from fuzzyrl.agents.automata import ImmediateReinforcementAgent
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.errors import ConfigError
+from fuzzyrl.loadcheck import SavedArray
 
 NOISES = ("gaussian", "logistic")
 _STANDARD_NORMAL = NormalDist()
@@ -69,7 +70,11 @@ class LARC(ImmediateReinforcementAgent):
 
     name: ClassVar[str] = "larc"
     accepts: ClassVar[str] = "Box or MultiBinary observations (flattened into the input vector) and Discrete(2) actions"
-    state_arrays: ClassVar[tuple[str, ...]] = ("w", "v")
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {
+        "w": SavedArray("float64", ("N",), "finite"),  # N: the inputs (and the bias)
+        "v": SavedArray("float64", ("N",), "finite"),
+        **ImmediateReinforcementAgent.saved_arrays,
+    }
 
     def __init__(
         self,
@@ -163,3 +168,6 @@ class LARC(ImmediateReinforcementAgent):
             "n_inputs": self.n_inputs,
             "n_actions": self.n_actions,
         }
+
+    def saved_sizes(self) -> dict[str, int]:
+        return {**super().saved_sizes(), "N": self.n_inputs + int(self.bias)}

@@ -63,7 +63,7 @@ from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.tabular import FiniteSpaces, TabularAgent
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.loadcheck import Loaded, SavedArray
 
 MAX_EVENTS = 10_000_000  # the longest event list a save file may hold
 Transition = tuple[int, int, float, int]  # (s0, a, r, sτ)
@@ -469,6 +469,16 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
             "max_reward": None if not np.isfinite(self.max_reward) else self.max_reward, "pruned": self.pruned,
         }  # fmt: skip
 
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {  # K: the blocks saved (the database and a provisional one)
+        "counts": SavedArray("int64", ("K", "S", "A", "S"), "counts"),
+        "reward_sum": SavedArray("float64", ("K", "S", "A"), "finite"),
+        "values": SavedArray("float64", ("K", "S"), "finite"),
+        "recent": SavedArray("float64", (-1, 4), "finite"),  # the window: s, a, r, s' rows
+    }
+
+    def saved_sizes(self) -> dict[str, int]:
+        return {"S": self.n_states, "A": self.n_actions}
+
     def _state_arrays(self) -> dict[str, np.ndarray]:
         blocks = self.blocks + ([self.provisional] if self.provisional is not None else [])
         return {
@@ -493,17 +503,15 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
         """The database, the window, the events and the current state, every index checked."""
         get = lambda key: chk.entry(st, key, "state.")  # noqa: E731
         n_s, n_a = self.n_states, self.n_actions
-        counts = chk.counts("counts", chk.array(arrays, "counts", (-1, n_s, n_a, n_s), np.int64))
+        counts, rsum, vals = arrays["counts"], arrays["reward_sum"], arrays["values"]  # checked: saved_arrays
         k = counts.shape[0]
-        rsum = chk.finite("reward_sum", chk.array(arrays, "reward_sum", (k, n_s, n_a), np.float64))
-        vals = chk.finite("values", chk.array(arrays, "values", (k, n_s), np.float64))
         searching = chk.flag("state.searching", get("searching"))
         stored = k - int(searching)
         limit = self.max_blocks if self.max_blocks is not None else k
         if not 1 <= stored <= limit:
             raise chk.fail(f"holds {k} blocks (searching: {searching}); the database holds 1 to {limit}")
         working = chk.index("state.working", get("working"), stored)
-        recent = chk.finite("recent", chk.array(arrays, "recent", (-1, 4), np.float64))
+        recent = arrays["recent"]
         if recent.shape[0] > self.window or not np.array_equal(recent[:, [0, 1, 3]], np.round(recent[:, [0, 1, 3]])):
             raise chk.fail(f"recent holds {recent.shape[0]} rows (window {self.window}) or non-integral indices")
         for col, n, what in ((0, n_s, "state"), (1, n_a, "action"), (3, n_s, "next state")):

@@ -16,8 +16,12 @@ A save file holds
 A loaded learner continues exactly as the saved one would have, given the env in the same
 state.  A learner takes part through :class:`Persistent`'s hooks: ``_state_entries`` and
 ``_state_arrays`` (what it adds), ``_rebuild`` (the constructor call from the saved
-parameters; default ``cls(env, seed=seed, **parameters)``) and ``_restore_state`` (check
-and put back what it added).
+parameters; default ``cls(env, seed=seed, **parameters)``) and ``_restore_state`` (put
+back what it added, and check what relates two entries).  The arrays it saves are declared
+as data (:attr:`Persistent.saved_arrays`: names, dtypes, shapes in terms of
+:meth:`Persistent.saved_sizes`, index bounds, finite or counts), and one generic check
+(:meth:`fuzzyrl.loadcheck.Loaded.declared`) reads every learner's file against them before
+``_restore_state`` sees the arrays; saving an array the learner does not declare is refused.
 
 A save file is untrusted input: reading it is bounded (:class:`fuzzyrl.savefile.LoadLimits`,
 ``limits=``), and everything restored — here the common state, in each learner's
@@ -39,7 +43,7 @@ from fuzzyrl.agents.registry import agent_class
 from fuzzyrl.agents.seeding import AgentSeeds
 from fuzzyrl.agents.streams import ScriptedStream
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.loadcheck import Loaded, SavedArray, declared_names
 from fuzzyrl.savefile import LoadLimits, read_archive, write_archive
 
 KIND = "agent"
@@ -49,6 +53,8 @@ _META = {"class", "parameters", "state"}
 COMMON_STATE = frozenset({"num_timesteps", "seed_entropy", "rng", "env_seeded", "ep_return", "ep_len"})
 #: the longest scripted stream a save file may hold
 MAX_SCRIPT = 10_000_000
+#: the arrays every learner's save file has (checked by :func:`_restore_common`)
+COMMON_ARRAYS = ("episode_returns", "episode_lengths")
 
 
 class Persistent:
@@ -57,6 +63,12 @@ class Persistent:
     name: ClassVar[str]
     #: the learner's own entries of ``state`` (beside :data:`COMMON_STATE`)
     saved_state_keys: ClassVar[frozenset[str]] = frozenset()
+    #: the learner's own arrays, declared (beside :data:`COMMON_ARRAYS`)
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {}
+
+    def saved_sizes(self) -> dict[str, int]:
+        """The sizes :attr:`saved_arrays`' shapes and bounds are written in (``"S"``, ``"A"``…)."""
+        return {}
 
     def save(self, path: str | Path) -> Path:
         """Write the learner to a zip of JSON + ``.npy`` arrays (no pickle); returns the path.
@@ -118,8 +130,13 @@ def save_learner(agent: Any, path: str | Path) -> Path:
         "ep_len": agent._ep_len,
         **own,
     }
+    own_arrays = agent._state_arrays()
+    undeclared = sorted(set(own_arrays) - declared_names(agent.saved_arrays, agent.saved_sizes()))
+    if undeclared:  # a learner's own mistake: its file could not be read back
+        raise AssertionError(f"{type(agent).__name__} saves the arrays {undeclared}, which its saved_arrays "
+                             "do not declare")
     arrays = {
-        **agent._state_arrays(),
+        **own_arrays,
         "episode_returns": np.asarray(agent.episode_returns, dtype=np.float64),
         "episode_lengths": np.asarray(agent.episode_lengths, dtype=np.int64),
     }
@@ -142,8 +159,9 @@ def load_learner(cls: type, path: str | Path, env: Any = None, limits: LoadLimit
     seed = chk.seed("state.seed_entropy", state["seed_entropy"])
     agent = saved._rebuild(chk, params, arrays, seed, env, version, **build)
     agent.seeds = AgentSeeds(seed)
+    own = chk.declared(arrays, saved.saved_arrays, agent.saved_sizes(), COMMON_ARRAYS)
     _restore_common(agent, state, arrays, chk)
-    agent._restore_state(chk, state, arrays, env)
+    agent._restore_state(chk, state, own, env)
     if env is None:
         agent._leave()
     return agent

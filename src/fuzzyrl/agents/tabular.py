@@ -34,7 +34,7 @@ from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.step_size import StepSize, VisitCountStepSize, make_step_size
 from fuzzyrl.agents.streams import UniformBlock
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.loadcheck import Loaded
+from fuzzyrl.loadcheck import Loaded, SavedArray
 
 
 def _defined_in(cls: type, name: str) -> type:
@@ -88,6 +88,10 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
         "finite observations (Discrete, MultiDiscrete, Tuple of Discrete) and Discrete actions"
     )
     saved_state_keys: ClassVar[frozenset[str]] = frozenset({"state", "pending", "extra"})
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {
+        "q_table": SavedArray("float64", ("S", "A"), "finite"),
+        "visits": SavedArray("int64", ("S", "A"), "counts"),
+    }
     algorithm: ClassVar[int] = -1
     on_policy: ClassVar[bool] = False
 
@@ -494,6 +498,9 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
     def _state_arrays(self) -> dict[str, np.ndarray]:
         return {"q_table": self.q_table, "visits": self.visits}
 
+    def saved_sizes(self) -> dict[str, int]:
+        return {"S": self.n_states, "A": self.n_actions}
+
     @classmethod
     def _upgrade_parameters(cls, params: dict[str, Any], version: int) -> dict[str, Any]:
         """Saved parameters in this version's naming (R-learning renamed its step sizes)."""
@@ -518,8 +525,7 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
 
     def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
         n_s, n_a = self.q_table.shape
-        q = chk.finite("q_table", chk.array(arrays, "q_table", (n_s, n_a), np.float64))
-        visits = chk.counts("visits", chk.array(arrays, "visits", (n_s, n_a), np.int64))
+        q, visits = arrays["q_table"], arrays["visits"]  # checked against saved_arrays
         current = chk.index("state.state", state["state"], n_s, none=True)
         pending = chk.index("state.pending", state["pending"], n_a, minus_one=True)
         extra = chk.table("state.extra", state["extra"])
