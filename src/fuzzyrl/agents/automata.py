@@ -79,9 +79,15 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
     #: the arrays :meth:`save` writes and :meth:`load` restores: the learner's own (attribute
     #: names, declared by each learner) and the observation the next action answers
     saved_arrays: ClassVar[dict[str, SavedArray]] = {"obs": SavedArray(optional=True)}
+    #: the learner's own arrays (attribute names): :attr:`saved_arrays` but the observation
+    state_arrays: ClassVar[tuple[str, ...]] = ()
     saved_state_keys: ClassVar[frozenset[str]] = frozenset({"obs_kind"})
     #: the fewest actions the learner can choose between
     min_actions: ClassVar[int] = 1
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.state_arrays = tuple(name for name in cls.saved_arrays if name != "obs")
 
     def __init__(self, env: Any = None, seed: int | None = None, n_actions: int | None = None) -> None:
         where = type(self).__name__
@@ -182,11 +188,6 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
     def _state_entries(self) -> dict[str, Any]:
         kind = None if self._obs is None else ("scalar" if np.ndim(self._obs) == 0 else "array")
         return {"obs_kind": kind}
-
-    @property
-    def state_arrays(self) -> tuple[str, ...]:
-        """The learner's own arrays (attribute names): :attr:`saved_arrays` but the observation."""
-        return tuple(name for name in self.saved_arrays if name != "obs")
 
     def saved_sizes(self) -> dict[str, int]:
         return {"A": self.n_actions}
