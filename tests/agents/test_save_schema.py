@@ -1,7 +1,8 @@
 """Every learner declares the arrays it saves (names, dtypes, shapes in its sizes, what the
 values must be) and one generic check reads every file against the declarations: a learner
 saving an array its declaration omits is caught when it saves, a file holding an array no
-declaration names is refused, and a declared array is checked without the learner's code."""
+declaration names is refused, and a declared array is checked without the learner's code.
+The ``state`` entries are declared the same way (``saved_entries``)."""
 
 from __future__ import annotations
 
@@ -78,3 +79,8 @@ def test_every_learner_declares_what_it_saves_and_refuses_an_undeclared_array(na
     assert own and own <= declared_names(cls.saved_arrays, agent.saved_sizes())
     with pytest.raises(SaveFileError, match=r"holds the arrays \['junk'\], which this learner does not save"):
         cls.load(edit(path, tmp_path / "junk.zip", arrays={"junk": np.zeros(3)}), env=make_env(name))
+    # its state entries are declared too: exactly those are saved, and an undeclared one is refused
+    assert set(agent._state_entries()) == set(agent.saved_entries())
+    junk = edit(path, tmp_path / "junk.zip", meta=lambda doc: doc["state"].__setitem__("junk", 1))
+    with pytest.raises(SaveFileError, match="'state' has the unknown entry 'junk'"):
+        cls.load(junk, env=make_env(name))

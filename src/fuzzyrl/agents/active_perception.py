@@ -39,8 +39,9 @@ from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import Exploration, RandomStream, greedy_action, make_exploration
 from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.save import Persistent, restored_observation
+from fuzzyrl.agents.save import ANY, Persistent, restored_observation
 from fuzzyrl.agents.step_size import StepSize, make_step_size
+from fuzzyrl.envs.state_checks import COUNT, Spec
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded, SavedArray
 
@@ -66,7 +67,6 @@ class ActivePerception(InteractiveAgent, Persistent):
     accepts: ClassVar[str] = (
         "Discrete actions, in an env whose unwrapped env has a perception (n_configs, n_views, perceive(obs, c))"
     )
-    saved_state_keys: ClassVar[frozenset[str]] = frozenset({"obs", "n_configs", "n_views"})
     saved_arrays: ClassVar[dict[str, SavedArray]] = {  # I: internal states, C: configurations
         "q_table": SavedArray("float64", ("I", "A"), "finite"),
         "visits": SavedArray("int64", ("I", "A"), "counts"),
@@ -236,6 +236,11 @@ class ActivePerception(InteractiveAgent, Persistent):
 
     def _state_arrays(self) -> dict[str, np.ndarray]:
         return {name: getattr(self, name) for name in self.saved_arrays}
+
+    def saved_entries(self) -> dict[str, Spec]:
+        """The observation of the step in progress (checked against the env's space when
+        restored) and the perception's size (it must be the env's)."""
+        return {"obs": ANY, "n_configs": COUNT, "n_views": COUNT}
 
     def saved_sizes(self) -> dict[str, int]:
         return {"I": int(self.q_table.shape[0]), "A": int(self.q_table.shape[1]), "C": int(self.n_configs)}

@@ -56,7 +56,8 @@ from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import RandomStream, greedy_action
 from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.save import Persistent, restored_observation
+from fuzzyrl.agents.save import Persistent, one_of, restored_observation
+from fuzzyrl.envs.state_checks import Maybe, Spec
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded, SavedArray
 
@@ -81,7 +82,6 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
     saved_arrays: ClassVar[dict[str, SavedArray]] = {"obs": SavedArray(optional=True)}
     #: the learner's own arrays (attribute names): :attr:`saved_arrays` but the observation
     state_arrays: ClassVar[tuple[str, ...]] = ()
-    saved_state_keys: ClassVar[frozenset[str]] = frozenset({"obs_kind"})
     #: the fewest actions the learner can choose between
     min_actions: ClassVar[int] = 1
 
@@ -192,6 +192,10 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
     def saved_sizes(self) -> dict[str, int]:
         return {"A": self.n_actions}
 
+    def saved_entries(self) -> dict[str, Spec]:
+        """How the observation the next action answers is saved (``None``: none)."""
+        return {"obs_kind": Maybe(one_of("scalar", "array"))}
+
     def _state_arrays(self) -> dict[str, np.ndarray]:
         arrays = {name: np.asarray(getattr(self, name)) for name in self.state_arrays}
         if self._obs is not None:
@@ -214,9 +218,7 @@ class ImmediateReinforcementAgent(InteractiveAgent, Persistent):
         for name in self.state_arrays:
             getattr(self, name)[...] = arrays[name]
         self.check_loaded(chk)
-        kind = state["obs_kind"]
-        if kind not in (None, "scalar", "array"):
-            raise chk.fail(f"obs_kind {kind!r} is not None, 'scalar' or 'array'")
+        kind = state["obs_kind"]  # checked: saved_entries
         self._obs = None
         if kind is not None and env is not None:
             obs = chk.array(arrays, "obs")

@@ -60,8 +60,9 @@ from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import Exploration, make_exploration
 from fuzzyrl.agents.interaction import InteractiveAgent
 from fuzzyrl.agents.registry import register_agent
-from fuzzyrl.agents.save import Persistent
+from fuzzyrl.agents.save import Persistent, one_of
 from fuzzyrl.agents.tabular import FiniteSpaces, TabularAgent
+from fuzzyrl.envs.state_checks import COUNT, FINITE, Flag, Int, Items, Maybe, Seq, Spec
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded, SavedArray
 
@@ -199,9 +200,6 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
     name: ClassVar[str] = "multiple_models"
     family: ClassVar[str] = "model"
     accepts: ClassVar[str] = TabularAgent.accepts
-    saved_state_keys: ClassVar[frozenset[str]] = frozenset(
-        {"state", "working", "searching", "events", "blocks_created", "max_reward", "pruned"}
-    )
 
     def __init__(
         self,
@@ -479,6 +477,15 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
     def saved_sizes(self) -> dict[str, int]:
         return {"S": self.n_states, "A": self.n_actions}
 
+    def saved_entries(self) -> dict[str, Spec]:
+        """The current state, the working block, whether a provisional block is searched,
+        the block events ``[timestep, "created" or "reused", block]``, the counters and the
+        largest reward seen (``None``: none yet)."""
+        event = Items((COUNT, one_of("created", "reused"), COUNT))
+        return {"state": Maybe(Int(0, self.n_states - 1)), "working": COUNT, "searching": Flag(),
+                "events": Seq(event, max_length=MAX_EVENTS), "blocks_created": Int(1), "max_reward": Maybe(FINITE),
+                "pruned": COUNT}  # fmt: skip
+
     def _state_arrays(self) -> dict[str, np.ndarray]:
         blocks = self.blocks + ([self.provisional] if self.provisional is not None else [])
         return {
@@ -505,7 +512,7 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
         n_s, n_a = self.n_states, self.n_actions
         counts, rsum, vals = arrays["counts"], arrays["reward_sum"], arrays["values"]  # checked: saved_arrays
         k = counts.shape[0]
-        searching = chk.flag("state.searching", get("searching"))
+        searching = get("searching")  # the entries are checked against saved_entries, their relations here
         stored = k - int(searching)
         limit = self.max_blocks if self.max_blocks is not None else k
         if not 1 <= stored <= limit:
@@ -517,18 +524,12 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
         for col, n, what in ((0, n_s, "state"), (1, n_a, "action"), (3, n_s, "next state")):
             chk.within(f"recent ({what} column)", recent[:, col], 0, n - 1)
         events = get("events")
-        if not isinstance(events, list) or len(events) > MAX_EVENTS:
-            raise chk.fail(f"'state.events' must be a list of at most {MAX_EVENTS:,} events")
         for i, e in enumerate(events):
-            if not (isinstance(e, list) and len(e) == 3 and e[1] in ("created", "reused")):
-                raise chk.fail(f"'state.events[{i}]' = {e!r} is not [timestep, 'created' or 'reused', block]")
-            chk.integer(f"state.events[{i}][0]", e[0])
             chk.integer(f"state.events[{i}][2]", e[2], 0, k)
-        blocks_created = chk.integer("state.blocks_created", get("blocks_created"), 1)
-        max_reward = get("max_reward")
-        max_reward = -np.inf if max_reward is None else chk.number("state.max_reward", max_reward)
-        current = chk.index("state.state", get("state"), n_s, none=True)
-        pruned = chk.integer("state.pruned", get("pruned"), 0)
+        blocks_created = get("blocks_created")
+        max_reward = -np.inf if get("max_reward") is None else get("max_reward")
+        current = get("state")
+        pruned = get("pruned")
         blocks = []
         for i in range(k):
             b = self._new_block()

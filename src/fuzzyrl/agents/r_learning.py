@@ -29,6 +29,7 @@ from fuzzyrl.agents.exploration import Boltzmann
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.schedules import Schedule, as_schedule
 from fuzzyrl.agents.tabular import TabularAgent
+from fuzzyrl.envs.state_checks import FINITE, Spec
 from fuzzyrl.errors import ConfigError
 
 
@@ -122,6 +123,9 @@ class RLearning(TabularAgent):
 
     def set_extra_state(self, state: dict[str, Any]) -> None:
         self.rho = float(state["rho"])
+
+    def extra_entries(self) -> dict[str, Spec]:
+        return {"rho": FINITE}
 
     def get_parameters(self) -> dict[str, Any]:
         return {

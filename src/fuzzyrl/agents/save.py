@@ -8,7 +8,7 @@ A save file holds
 * ``state`` — the loop state every learner has: the step counter (so schedules resume where
   they were), the seed entropy, the generator's full state (``rng``), whether the env's
   first reset has been seeded, the return and length of the episode in progress; plus the
-  learner's own entries (:attr:`Persistent.saved_state_keys`: the position inside
+  learner's own entries (:meth:`Persistent.saved_entries`: the position inside
   ``learn()``, such as the current state, and JSON state such as R-learning's ρ);
 * arrays — the learner's own (Q-tables, probability vectors, models) and the episode
   statistics (``episode_returns``, ``episode_lengths``).
@@ -22,6 +22,9 @@ as data (:attr:`Persistent.saved_arrays`: names, dtypes, shapes in terms of
 :meth:`Persistent.saved_sizes`, index bounds, finite or counts), and one generic check
 (:meth:`fuzzyrl.loadcheck.Loaded.declared`) reads every learner's file against them before
 ``_restore_state`` sees the arrays; saving an array the learner does not declare is refused.
+Its ``state`` entries are declared the same way (:meth:`Persistent.saved_entries`: the
+specs of :mod:`fuzzyrl.envs.state_checks`, the envs' state schemas, with the bounds in its
+sizes) and checked as one :class:`~fuzzyrl.envs.state_checks.Record`.
 
 A save file is untrusted input: reading it is bounded (:class:`fuzzyrl.savefile.LoadLimits`,
 ``limits=``), and everything restored — here the common state, in each learner's
@@ -42,6 +45,7 @@ import numpy as np
 from fuzzyrl.agents.registry import agent_class
 from fuzzyrl.agents.seeding import AgentSeeds
 from fuzzyrl.agents.streams import ScriptedStream
+from fuzzyrl.envs.state_checks import Custom, Record, Spec
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded, SavedArray, declared_names
 from fuzzyrl.savefile import LoadLimits, read_archive, write_archive
@@ -61,13 +65,16 @@ class Persistent:
     """Mixin: ``save``/``load`` through the one template; see the module docstring."""
 
     name: ClassVar[str]
-    #: the learner's own entries of ``state`` (beside :data:`COMMON_STATE`)
-    saved_state_keys: ClassVar[frozenset[str]] = frozenset()
     #: the learner's own arrays, declared (beside :data:`COMMON_ARRAYS`)
     saved_arrays: ClassVar[dict[str, SavedArray]] = {}
 
     def saved_sizes(self) -> dict[str, int]:
         """The sizes :attr:`saved_arrays`' shapes and bounds are written in (``"S"``, ``"A"``…)."""
+        return {}
+
+    def saved_entries(self) -> dict[str, Spec]:
+        """The learner's own ``state`` entries (beside :data:`COMMON_STATE`), declared: each
+        entry's spec, its bounds in the learner's sizes."""
         return {}
 
     def save(self, path: str | Path) -> Path:
@@ -86,7 +93,7 @@ class Persistent:
 
     # ------------------------------------------------------------------ hooks
     def _state_entries(self) -> dict[str, Any]:
-        """The learner's own ``state`` entries, JSON-ready (keys: :attr:`saved_state_keys`)."""
+        """The learner's own ``state`` entries, JSON-ready (keys: :meth:`saved_entries`)."""
         return {}
 
     def _state_arrays(self) -> dict[str, np.ndarray]:
@@ -119,8 +126,8 @@ def _rng_state(rng: Any) -> dict[str, Any]:
 def save_learner(agent: Any, path: str | Path) -> Path:
     """Write ``agent`` (a :class:`Persistent` learner) in the template's format."""
     own = agent._state_entries()
-    if set(own) != agent.saved_state_keys:  # a learner's own mistake, not the user's
-        raise AssertionError(f"{type(agent).__name__}: state entries {sorted(own)} != {sorted(agent.saved_state_keys)}")
+    if set(own) != set(agent.saved_entries()):  # a learner's own mistake, not the user's
+        raise AssertionError(f"{type(agent).__name__}: state entries {sorted(own)} != {sorted(agent.saved_entries())}")
     state = {
         "num_timesteps": agent.num_timesteps,
         "seed_entropy": agent.seeds.entropy,
@@ -155,13 +162,18 @@ def load_learner(cls: type, path: str | Path, env: Any = None, limits: LoadLimit
     version = int(meta.pop("format_version"))
     saved: Any = saved_class(chk, meta, cls)
     params = dict(chk.table("parameters", meta["parameters"]))
-    state = chk.table("state", meta["state"], set(COMMON_STATE | saved.saved_state_keys))
+    state = chk.table("state", meta["state"])
+    missing = sorted(COMMON_STATE - set(state))
+    if missing:
+        raise chk.fail(f"entry 'state.{missing[0]}' is missing")
     seed = chk.seed("state.seed_entropy", state["seed_entropy"])
     agent = saved._rebuild(chk, params, arrays, seed, env, version, **build)
     agent.seeds = AgentSeeds(seed)
     own = chk.declared(arrays, saved.saved_arrays, agent.saved_sizes(), COMMON_ARRAYS)
+    own_state = {k: v for k, v in state.items() if k not in COMMON_STATE}
+    entries = Record(agent.saved_entries()).check(chk, "state", own_state)
     _restore_common(agent, state, arrays, chk)
-    agent._restore_state(chk, state, own, env)
+    agent._restore_state(chk, entries, own, env)
     if env is None:
         agent._leave()
     return agent
@@ -217,6 +229,21 @@ def _restore_common(agent: Any, state: dict[str, Any], arrays: dict[str, np.ndar
     agent._ep_return, agent._ep_len = ep_return, ep_len
     agent.episode_returns = returns.tolist()
     agent.episode_lengths = lengths.tolist()
+
+
+def one_of(*choices: str) -> Spec:
+    """A spec: one of the strings ``choices``."""
+
+    def check(chk: Loaded, name: str, value: Any) -> str:
+        if not isinstance(value, str) or value not in choices:
+            raise chk.fail(f"{name!r} = {value!r:.40} is not one of {', '.join(map(repr, choices))}")
+        return value
+
+    return Custom(check)
+
+
+#: a spec for an entry checked later, against the env (a saved observation)
+ANY = Custom(lambda chk, name, value: value)
 
 
 def restored_observation(chk: Loaded, name: str, value: Any, env: Any) -> Any:

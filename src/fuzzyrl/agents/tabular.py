@@ -33,6 +33,7 @@ from fuzzyrl.agents.interaction import CompiledLoopAgent
 from fuzzyrl.agents.save import Persistent
 from fuzzyrl.agents.step_size import StepSize, VisitCountStepSize, make_step_size
 from fuzzyrl.agents.streams import UniformBlock
+from fuzzyrl.envs.state_checks import Int, Maybe, Record, Spec
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.loadcheck import Loaded, SavedArray
 
@@ -87,7 +88,6 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
     accepts: ClassVar[str] = (
         "finite observations (Discrete, MultiDiscrete, Tuple of Discrete) and Discrete actions"
     )
-    saved_state_keys: ClassVar[frozenset[str]] = frozenset({"state", "pending", "extra"})
     saved_arrays: ClassVar[dict[str, SavedArray]] = {
         "q_table": SavedArray("float64", ("S", "A"), "finite"),
         "visits": SavedArray("int64", ("S", "A"), "counts"),
@@ -481,6 +481,10 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
     def set_extra_state(self, state: dict[str, Any]) -> None:
         """Restore what :meth:`extra_state` returned."""
 
+    def extra_entries(self) -> dict[str, Spec]:
+        """The entries of :meth:`extra_state`, declared (see :meth:`saved_entries`)."""
+        return {}
+
     def get_parameters(self) -> dict[str, Any]:
         """The constructor arguments as JSON-ready values (schedules as dicts)."""
         return {
@@ -500,6 +504,12 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
 
     def saved_sizes(self) -> dict[str, int]:
         return {"S": self.n_states, "A": self.n_actions}
+
+    def saved_entries(self) -> dict[str, Spec]:
+        """The current state (``None``: between episodes), the pending action (``-1``: none)
+        and :meth:`extra_state`."""
+        return {"state": Maybe(Int(0, self.n_states - 1)), "pending": Int(-1, self.n_actions - 1),
+                "extra": Record(self.extra_entries())}  # fmt: skip
 
     @classmethod
     def _upgrade_parameters(cls, params: dict[str, Any], version: int) -> dict[str, Any]:
@@ -524,13 +534,8 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, Persistent):
         return agent
 
     def _restore_state(self, chk: Loaded, state: dict[str, Any], arrays: dict[str, np.ndarray], env: Any) -> None:
-        n_s, n_a = self.q_table.shape
         q, visits = arrays["q_table"], arrays["visits"]  # checked against saved_arrays
-        current = chk.index("state.state", state["state"], n_s, none=True)
-        pending = chk.index("state.pending", state["pending"], n_a, minus_one=True)
-        extra = chk.table("state.extra", state["extra"])
-        for key, value in extra.items():
-            chk.number(f"state.extra.{key}", value)
+        current, pending, extra = state["state"], state["pending"], state["extra"]  # checked: saved_entries
         self.q_table[...] = q
         self.visits[...] = visits
         self._state = None if env is None else current
