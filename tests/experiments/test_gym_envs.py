@@ -395,13 +395,13 @@ def test_a_tampered_episode_start_is_refused_and_the_previous_checkpoint_used(tm
     newest.write_text(json.dumps(doc))
     said: list[str] = []
     from fuzzyrl.experiments import checkpoint
-    from fuzzyrl.experiments.build import build_env
+    from fuzzyrl.experiments.build import build_agent, build_env
     from fuzzyrl.experiments.runner import _checkpoint_loader
 
     env = build_env(cfg)
     env.reset(seed=0)
     log = checkpoint.RunLog(folder)
-    got = checkpoint.resume(folder, env, _checkpoint_loader(cfg, env, 3), log, said.append)
+    got = checkpoint.resume(folder, env, _checkpoint_loader(build_agent(cfg, env, 3), env, 3), log, said.append)
     assert got is not None and got.checkpoint.path.name != newest.parent.name
     assert len(said) == 1 and message in said[0] and "trying the previous one" in said[0], said
     task.resume = True
