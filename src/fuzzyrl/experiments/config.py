@@ -57,6 +57,14 @@ the key, the value and what is allowed.  Everything is checked when the file is 
 env and the agent are built once, the fuzzy reward's FCL file is read and the reward
 wrapper takes one step, so a mistake never surfaces after a run folder was written.
 
+A value's path, e.g. ``agent.alpha``: the TOML table (``--set`` and a sweep point set it
+there, before any check) → its section's parser → a read-only, typed section
+(:class:`AgentSpec`: ``params["alpha"]``) of the checked :class:`ExperimentConfig` → the
+run's task, which holds that same object (pickled as it is to a worker process or a Ray
+task) → :func:`fuzzyrl.experiments.build.build_agent`, the one place a learner is made
+from a config (the check when the file is read, and each run) → the learner's constructor,
+which turns it into its step-size object.
+
 A config is also bounded (:mod:`fuzzyrl.experiments.estimate`): the number of runs is
 checked before the seed list or the sweep grid is expanded, then the total steps and an
 upper bound of the disk are estimated; past :class:`~fuzzyrl.experiments.estimate.WorkLimits`
