@@ -60,9 +60,10 @@ from fuzzyrl import validation as v
 from fuzzyrl.agents.exploration import Exploration, make_exploration
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.tabular import FiniteSpaces, TabularAgent
+from fuzzyrl.envs.state_checks import COUNT, FINITE, Flag, Int, Items, Maybe, Seq, Spec
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.persistence.learners import Persistent
-from fuzzyrl.persistence.loadcheck import Loaded
+from fuzzyrl.persistence.learners import Persistent, one_of
+from fuzzyrl.persistence.loadcheck import Loaded, SavedArray
 from fuzzyrl.planning.value_iteration import backup
 from fuzzyrl.training.interaction import InteractiveAgent
 
@@ -200,9 +201,6 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
     name: ClassVar[str] = "multiple_models"
     family: ClassVar[str] = "model"
     accepts: ClassVar[str] = TabularAgent.accepts
-    saved_state_keys: ClassVar[frozenset[str]] = frozenset(
-        {"state", "working", "searching", "events", "blocks_created", "max_reward", "pruned"}
-    )
 
     def __init__(
         self,
@@ -470,6 +468,25 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
             "max_reward": None if not np.isfinite(self.max_reward) else self.max_reward, "pruned": self.pruned,
         }  # fmt: skip
 
+    saved_arrays: ClassVar[dict[str, SavedArray]] = {  # K: the blocks saved (the database and a provisional one)
+        "counts": SavedArray("int64", ("K", "S", "A", "S"), "counts"),
+        "reward_sum": SavedArray("float64", ("K", "S", "A"), "finite"),
+        "values": SavedArray("float64", ("K", "S"), "finite"),
+        "recent": SavedArray("float64", (-1, 4), "finite"),  # the window: s, a, r, s' rows
+    }
+
+    def saved_sizes(self) -> dict[str, int]:
+        return {"S": self.n_states, "A": self.n_actions}
+
+    def saved_entries(self) -> dict[str, Spec]:
+        """The current state, the working block, whether a provisional block is searched,
+        the block events ``[timestep, "created" or "reused", block]``, the counters and the
+        largest reward seen (``None``: none yet)."""
+        event = Items((COUNT, one_of("created", "reused"), COUNT))
+        return {"state": Maybe(Int(0, self.n_states - 1)), "working": COUNT, "searching": Flag(),
+                "events": Seq(event, max_length=MAX_EVENTS), "blocks_created": Int(1), "max_reward": Maybe(FINITE),
+                "pruned": COUNT}  # fmt: skip
+
     def _state_arrays(self) -> dict[str, np.ndarray]:
         blocks = self.blocks + ([self.provisional] if self.provisional is not None else [])
         return {
@@ -494,34 +511,26 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
         """The database, the window, the events and the current state, every index checked."""
         get = lambda key: chk.entry(st, key, "state.")  # noqa: E731
         n_s, n_a = self.n_states, self.n_actions
-        counts = chk.counts("counts", chk.array(arrays, "counts", (-1, n_s, n_a, n_s), np.int64))
+        counts, rsum, vals = arrays["counts"], arrays["reward_sum"], arrays["values"]  # checked: saved_arrays
         k = counts.shape[0]
-        rsum = chk.finite("reward_sum", chk.array(arrays, "reward_sum", (k, n_s, n_a), np.float64))
-        vals = chk.finite("values", chk.array(arrays, "values", (k, n_s), np.float64))
-        searching = chk.flag("state.searching", get("searching"))
+        searching = get("searching")  # the entries are checked against saved_entries, their relations here
         stored = k - int(searching)
         limit = self.max_blocks if self.max_blocks is not None else k
         if not 1 <= stored <= limit:
             raise chk.fail(f"holds {k} blocks (searching: {searching}); the database holds 1 to {limit}")
         working = chk.index("state.working", get("working"), stored)
-        recent = chk.finite("recent", chk.array(arrays, "recent", (-1, 4), np.float64))
+        recent = arrays["recent"]
         if recent.shape[0] > self.window or not np.array_equal(recent[:, [0, 1, 3]], np.round(recent[:, [0, 1, 3]])):
             raise chk.fail(f"recent holds {recent.shape[0]} rows (window {self.window}) or non-integral indices")
         for col, n, what in ((0, n_s, "state"), (1, n_a, "action"), (3, n_s, "next state")):
             chk.within(f"recent ({what} column)", recent[:, col], 0, n - 1)
         events = get("events")
-        if not isinstance(events, list) or len(events) > MAX_EVENTS:
-            raise chk.fail(f"'state.events' must be a list of at most {MAX_EVENTS:,} events")
         for i, e in enumerate(events):
-            if not (isinstance(e, list) and len(e) == 3 and e[1] in ("created", "reused")):
-                raise chk.fail(f"'state.events[{i}]' = {e!r} is not [timestep, 'created' or 'reused', block]")
-            chk.integer(f"state.events[{i}][0]", e[0])
             chk.integer(f"state.events[{i}][2]", e[2], 0, k)
-        blocks_created = chk.integer("state.blocks_created", get("blocks_created"), 1)
-        max_reward = get("max_reward")
-        max_reward = -np.inf if max_reward is None else chk.number("state.max_reward", max_reward)
-        current = chk.index("state.state", get("state"), n_s, none=True)
-        pruned = chk.integer("state.pruned", get("pruned"), 0)
+        blocks_created = get("blocks_created")
+        max_reward = -np.inf if get("max_reward") is None else get("max_reward")
+        current = get("state")
+        pruned = get("pruned")
         blocks = []
         for i in range(k):
             b = self._new_block()
