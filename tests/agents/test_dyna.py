@@ -148,8 +148,10 @@ def test_the_compiled_loop_split_into_small_calls_gives_the_same_numbers(monkeyp
 
 
 def test_compiled_path_is_taken_on_the_changing_mazes() -> None:
+    from fuzzyrl.agents import dyna, loops
+
     agent = DynaQPlus(BlockingMaze(), seed=0)
-    assert agent._fast_refusal(agent._compiled_world(), None) is None
+    assert loops.pick(agent, None, None)[0].run is dyna._learn_world
 
 
 @pytest.mark.parametrize("cls", [DynaQ, DynaQPlus])

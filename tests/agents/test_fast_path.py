@@ -1,4 +1,6 @@
-"""The compiled trainer gives the same numbers as the per-step path for the same seed."""
+"""Every loop of the tabular learners gives a seed's golden numbers (the compiled world loop,
+the step-compiled loop on any env, the per-step loop with a callback), and the compiled rules
+match outside references (Gymnasium's CliffWalking, the schedules' formulas)."""
 
 from __future__ import annotations
 
@@ -19,8 +21,10 @@ from fuzzyrl.agents import (
     QLearning,
     RLearning,
     Sarsa,
+    loops,
     train_batch,
 )
+from fuzzyrl.agents.exploration import Greedy
 from fuzzyrl.errors import ConfigError
 
 ALGOS = [QLearning, Sarsa, ExpectedSarsa]
@@ -41,9 +45,68 @@ def _pair(cls, expl, alpha, env_id="fuzzyrl/CliffWorld-v0", steps=6000, **env_kw
     return fast, slow
 
 
+GOLDEN_EXPLORATIONS = {
+    "eps": EpsilonGreedy(0.1),
+    "eps_linear": EpsilonGreedy(Linear(1.0, 0.05, 3000)),
+    "boltzmann": Boltzmann(2.0),
+    "boltzmann_exp": Boltzmann(Exponential(5.0, 0.5, 0.999)),
+    "eps_random_start": EpsilonGreedy(0.2, tie_break="random_start"),
+    "greedy_random_start": Greedy(tie_break="random_start"),
+}
+#: ``(episodes, ΣQ, ρ, the agent generator's next draw)`` after 4000 steps on the slippery
+#: cliff (200-step episodes), seed 11: recorded from the per-step learner written in plain
+#: Python before the update and the selection were compiled (the thesis tie-break included)
+GOLDEN = {
+    ("QLearning", "eps"): (21, -2570.6469739250156, 0.0, 0.9553075111228154),
+    ("QLearning", "eps_linear"): (21, -2185.288132876957, 0.0, 0.974703179603836),
+    ("QLearning", "boltzmann"): (21, -2348.798095963354, 0.0, 0.5843419809749913),
+    ("QLearning", "boltzmann_exp"): (22, -2533.437162113615, 0.0, 0.5843419809749913),
+    ("QLearning", "eps_random_start"): (21, -2589.241270720757, 0.0, 0.9277271834195953),
+    ("QLearning", "greedy_random_start"): (22, -2761.0661462244752, 0.0, 0.5843419809749913),
+    ("Sarsa", "eps"): (21, -3633.0227229289176, 0.0, 0.362467241570156),
+    ("Sarsa", "eps_linear"): (21, -5597.830400784309, 0.0, 0.953850221096598),
+    ("Sarsa", "boltzmann"): (20, -2772.7861025411744, 0.0, 0.5074809967631077),
+    ("Sarsa", "boltzmann_exp"): (20, -2790.1729159225233, 0.0, 0.22223234231530264),
+    ("Sarsa", "eps_random_start"): (20, -4617.007982905292, 0.0, 0.3852688558292735),
+    ("Sarsa", "greedy_random_start"): (22, -2826.316578693695, 0.0, 0.9325265606509898),
+    ("ExpectedSarsa", "eps"): (20, -3228.8729392174396, 0.0, 0.47637285392358697),
+    ("ExpectedSarsa", "eps_linear"): (22, -4501.1439940984255, 0.0, 0.5281626574418875),
+    ("ExpectedSarsa", "boltzmann"): (20, -2713.66423994396, 0.0, 0.5843419809749913),
+    ("ExpectedSarsa", "boltzmann_exp"): (20, -2808.914772839178, 0.0, 0.5843419809749913),
+    ("ExpectedSarsa", "eps_random_start"): (20, -3633.0408127418905, 0.0, 0.9277271834195953),
+    ("ExpectedSarsa", "greedy_random_start"): (22, -2761.0661462244752, 0.0, 0.5843419809749913),
+    ("RLearning", "eps"): (21, 923.6200315879045, -1.0582929311193319, 0.7621392590244179),
+    ("RLearning", "eps_linear"): (20, 1343.302731722588, -1.1070807539448504, 0.7078119845609798),
+    ("RLearning", "boltzmann"): (20, -439.30930936678465, -1.1656433215201758, 0.5843419809749913),
+    ("RLearning", "boltzmann_exp"): (20, 51.32014666475061, -0.8210905159472291, 0.5843419809749913),
+    ("RLearning", "eps_random_start"): (20, 358.65036711848506, -2.086322619646476, 0.9277271834195953),
+    ("RLearning", "greedy_random_start"): (20, -201.51319208380494, -1.8308355161218106, 0.5843419809749913),
+}
+LOOPS = {
+    "world": {"fast_path": True},
+    "steps": {"fast_path": False},
+    "per_step": {"callback": lambda _locals: True},
+}
+
+
+@pytest.mark.parametrize("loop", LOOPS)
+@pytest.mark.parametrize("key", GOLDEN, ids="-".join)
+def test_golden_trajectories_on_every_loop(key, loop):
+    name, expl = key
+    cls = {c.__name__: c for c in (QLearning, Sarsa, ExpectedSarsa, RLearning)}[name]
+    kw = {"alpha": "1/n", "beta": 0.05} if cls is RLearning else {"alpha": 0.5, "gamma": 0.95}
+    env = gym.make("fuzzyrl/CliffWorld-v0", is_slippery=True, max_episode_steps=200)
+    agent = cls(env, exploration=GOLDEN_EXPLORATIONS[expl], seed=11, **kw)
+    agent.learn(4000, **LOOPS[loop])
+    rho = float(getattr(agent, "rho", 0.0))
+    got = (len(agent.episode_returns), float(agent.q_table.sum()), rho, agent.rng.random())
+    assert got == GOLDEN[key]
+    assert agent.num_timesteps == 4000
+
+
 @pytest.mark.parametrize("cls", ALGOS)
 @pytest.mark.parametrize("expl", EXPLORATIONS, ids=lambda e: repr(e)[:40])
-def test_fast_equals_generic(cls, expl):
+def test_world_and_step_loops_leave_the_same_state(cls, expl):
     fast, slow = _pair(cls, expl, 0.5)
     assert np.array_equal(fast.q_table, slow.q_table)
     assert np.array_equal(fast.visits, slow.visits)
@@ -140,12 +203,33 @@ GOLDEN_START_ROW = [-10.336397932428696, -104.87856419496916, -10.36324310302734
     duration=st.integers(1, 10**6),
     t=st.integers(0, 10**8),
 )
-def test_compiled_schedules_equal_python_bit_for_bit(start, end, rate, duration, t):
+def test_compiled_schedules_follow_their_formulas(start, end, rate, duration, t):
+    """The one compiled formula (read packed, as the loops do, and through ``value``) against
+    the documented formulas written in Python."""
+    import math
+
     from fuzzyrl.agents.fast import _schedule
 
-    for sched in (Constant(start), Linear(start, end, duration), Exponential(start, end, rate)):
+    formulas = {
+        Constant(start): start,
+        Linear(start, end, duration): start + (end - start) * min(t / duration, 1.0),
+        Exponential(start, end, rate): end + (start - end) * math.pow(rate, t),
+    }
+    for sched, expected in formulas.items():
         packed = np.concatenate([[float(sched.code)], sched.params()])
-        assert _schedule(packed, t) == sched.value(t)
+        assert _schedule(packed, t) == sched.value(t) == expected
+
+
+def test_a_schedule_without_a_compiled_form_is_refused():
+    from fuzzyrl.agents.schedules import Schedule
+
+    class Wobbly(Linear):
+        def value(self, t):
+            return 0.1 + 0.01 * (t % 2)
+
+    with pytest.raises(ConfigError, match="has no compiled form"):
+        QLearning(n_states=2, n_actions=2, exploration=EpsilonGreedy(Wobbly(0.1, 0.1, 10)))
+    assert isinstance(Linear(0.1, 0.2, 5), Schedule)
 
 
 # ---------------------------------------------------------------- blocks of uniforms
@@ -254,7 +338,8 @@ def test_compiled_steps_equal_python_steps_on_gymnasium_envs(cls, expl, world):
             agent.learn(n, callback=callback, fast_path=False)
         agents.append(agent)
     steps, python = agents
-    assert steps._compiled_steps() and np.array_equal(steps.q_table, python.q_table)
+    assert loops.pick(steps, None, False)[0].run is loops.learn_steps
+    assert np.array_equal(steps.q_table, python.q_table)
     assert np.array_equal(steps.visits, python.visits)
     assert steps.episode_returns == python.episode_returns and steps.episode_lengths == python.episode_lengths
     assert (steps._state, steps._pending, steps.num_timesteps) == (python._state, python._pending, python.num_timesteps)
@@ -285,16 +370,102 @@ def test_compiled_steps_settle_the_generator_when_the_env_raises():
     assert agents[0].rng.random() == agents[1].rng.random()
 
 
-def test_subclasses_with_their_own_update_keep_the_python_steps():
-    class Doubled(QLearning):
-        def _bootstrap(self, s2, next_action):
-            return 2.0 * super()._bootstrap(s2, next_action)
+class Doubled(QLearning):
+    """A user's Q-learning bootstrapping from twice the best next value."""
 
+    def _bootstrap(self, s2, next_action):
+        return 2.0 * super()._bootstrap(s2, next_action)
+
+
+def test_a_subclass_with_its_own_bootstrap_gets_its_update():
+    agent = Doubled(n_states=2, n_actions=2, alpha=0.5, gamma=0.9, exploration=0.0, seed=0)
+    agent.q_table[1] = [1.0, 3.0]
+    td = agent.update(0, 1, 1.0, 1, terminated=False)
+    assert td == 1.0 + 0.9 * 2.0 * 3.0  # r + γ·2·max Q(s') − 0
+    assert agent.q_table[0, 1] == 0.5 * td
+    plain = QLearning(n_states=2, n_actions=2, alpha=0.5, gamma=0.9, exploration=0.0, seed=0)
+    plain.q_table[1] = [1.0, 3.0]
+    assert plain.update(0, 1, 1.0, 1, terminated=False) == 1.0 + 0.9 * 3.0
+
+
+def test_a_subclass_with_its_own_bootstrap_is_refused_the_compiled_loops():
+    env = gym.make("fuzzyrl/CliffWorld-v0")
+    with pytest.raises(ConfigError, match="Doubled writes _bootstrap in Python"):
+        Doubled(env, seed=0).learn(10, fast_path=True)
+    auto = Doubled(env, alpha=0.5, seed=0)
+    assert loops.pick(auto, None, None)[0].run is loops.learn_generic
+    auto.learn(300)  # per step, through its own _bootstrap: the same as stepping it by hand
+    by_hand = Doubled(gym.make("fuzzyrl/CliffWorld-v0"), alpha=0.5, seed=0)
+    by_hand.learn(300, callback=lambda _locals: True)
+    assert np.array_equal(auto.q_table, by_hand.q_table)
+    assert auto.q_table.min() < QLearning(gym.make("fuzzyrl/CliffWorld-v0"), alpha=0.5, seed=0).learn(300).q_table.min()
+
+
+def test_the_loop_registry_picks_by_family_and_world():
     from fuzzyrl.agents import DynaQ
-    from fuzzyrl.agents.exploration import Greedy
 
-    env = gym.make("FrozenLake-v1")
-    assert QLearning(env, seed=0)._compiled_steps()
-    assert not Doubled(env, seed=0)._compiled_steps()
-    assert not DynaQ(env, seed=0)._compiled_steps()
-    assert not QLearning(env, exploration=Greedy(tie_break="random_start"), seed=0)._compiled_steps()
+    cliff, lake = gym.make("fuzzyrl/CliffWorld-v0"), gym.make("FrozenLake-v1")
+    assert loops.pick(QLearning(cliff, seed=0), None, None)[0].run is loops.learn_world
+    assert loops.pick(QLearning(lake, seed=0), None, None)[0].run is loops.learn_steps
+    assert loops.pick(QLearning(lake, seed=0), lambda _l: True, None)[0].run is loops.learn_generic
+    thesis = QLearning(cliff, exploration=Greedy(tie_break="random_start"), seed=0)
+    assert loops.pick(thesis, None, None)[0].run is loops.learn_world  # the thesis tie-break is compiled
+    assert loops.pick(DynaQ(lake, seed=0), None, None)[0].run is loops.learn_generic
+    with pytest.raises(ConfigError, match="not a built-in tabular world"):
+        loops.pick(QLearning(lake, seed=0), None, True)
+
+
+def test_random_start_is_the_same_on_every_loop_and_follows_the_thesis_rule():
+    """The thesis tie-break on the three loops (golden values above), and each choice the
+    cyclic max search from ``floor(u·n)`` written here by hand."""
+    from fuzzyrl.agents.streams import ScriptedStream
+
+    q = np.array([[0.0, 2.0, 2.0, 1.0]])
+    for u, expected in ((0.0, 1), (0.3, 1), (0.5, 2), (0.8, 1)):  # starts 0, 1, 2, 3
+        stream = ScriptedStream([u])
+        assert Greedy(tie_break="random_start").select(q[0], 0, stream) == expected and stream.draws == 1
+    runs = []
+    for kw in LOOPS.values():
+        agent = Sarsa(gym.make("fuzzyrl/CliffWorld-v0"), exploration=EpsilonGreedy(0.1, tie_break="random_start"),
+                      alpha=0.5, seed=6)
+        agent.learn(2500, **kw)
+        runs.append((agent.q_table.tobytes(), agent.episode_lengths, agent.rng.random()))
+    assert runs[0] == runs[1] == runs[2]
+
+
+def test_env_step_after_learn_truncates_at_the_right_step_and_no_private_attribute_is_written():
+    """The compiled world loop behind a TimeLimit: the user's own env.step() after learn()
+    truncates where the per-step loop's env does, and Gymnasium's private step count is only
+    ever written by Gymnasium itself."""
+    import sys
+
+    from gymnasium.wrappers import TimeLimit
+
+    class Watched(TimeLimit):
+        writers: list[str] = []
+
+        @property
+        def _elapsed_steps(self):
+            return self.__dict__["_n"]
+
+        @_elapsed_steps.setter
+        def _elapsed_steps(self, value):
+            caller = sys._getframe(1).f_code.co_filename
+            if "gymnasium" not in caller:
+                Watched.writers.append(caller)
+            self.__dict__["_n"] = value
+
+    left = []
+    for kw in ({"fast_path": True}, {"callback": lambda _locals: True}):
+        env = Watched(gym.make("fuzzyrl/CliffWorld-v0", max_episode_steps=None).unwrapped, 37)
+        agent = QLearning(env, alpha=0.5, exploration=0.5, seed=1).learn(1000, **kw)
+        steps = 0
+        while True:
+            steps += 1
+            _, _, term, trunc, _ = env.step(0)  # left: never the goal, the cliff only from the start row
+            if term or trunc:
+                break
+        left.append((steps, trunc, agent._ep_len, agent.q_table.tobytes()))
+    assert left[0] == left[1]
+    assert left[0][0] == 37 - left[0][2] and left[0][1]
+    assert Watched.writers == []

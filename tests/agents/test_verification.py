@@ -172,18 +172,15 @@ def test_tie_break_option_round_trips_and_is_validated(tmp_path) -> None:
     assert np.array_equal(back.q_table, agent.q_table)
 
 
-def test_compiled_path_refuses_the_thesis_tie_break_and_the_default_falls_back() -> None:
-    from fuzzyrl.errors import ConfigError
-
+def test_the_thesis_tie_break_runs_on_every_loop() -> None:
     def make() -> QLearning:
         env = PooleGridWorld(noise=0.0, random_restarts=False)
         rule = EpsilonGreedy(EPSILON, tie_break="random_start")
         return QLearning(env, alpha="1/n", gamma=GAMMA, exploration=rule, seed=5)
 
-    with pytest.raises(ConfigError, match="fast_path=True is not possible: .*thesis tie-break"):
-        make().learn(10, fast_path=True)
-    auto, generic = make().learn(500), make().learn(500, fast_path=False)
-    assert np.array_equal(auto.q_table, generic.q_table)
+    compiled, steps = make().learn(500, fast_path=True), make().learn(500, fast_path=False)
+    generic = make().learn(500, callback=lambda _locals: True)
+    assert np.array_equal(compiled.q_table, generic.q_table) and np.array_equal(steps.q_table, generic.q_table)
     # the rule changes the run: with Q = 0 everywhere at the start the ties go another way
     uniform = QLearning(PooleGridWorld(noise=0.0, random_restarts=False), alpha="1/n", gamma=GAMMA,
                         exploration=EpsilonGreedy(EPSILON), seed=5).learn(500, fast_path=False)  # fmt: skip

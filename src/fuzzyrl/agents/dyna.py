@@ -52,7 +52,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from fuzzyrl import validation as v
-from fuzzyrl.agents import dyna_fast, fast
+from fuzzyrl.agents import dyna_fast, fast, loops
 from fuzzyrl.agents.q_learning import QLearning
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.step_size import VisitCountStepSize
@@ -78,6 +78,7 @@ class DynaQ(QLearning):
     """
 
     name = "dyna_q"
+    loop_family = "dyna"
     #: defaults of ``kappa`` and ``plan_untried`` (Dyna-Q+ overrides them)
     default_kappa: ClassVar[float] = 0.0
     default_plan_untried: ClassVar[bool] = False
@@ -172,14 +173,11 @@ class DynaQ(QLearning):
             update(s, a, r, int(nxt[s, a]), bool(term[s, a]), None)
 
     # ------------------------------------------------------------------ compiled path
-    def _compiled_world(self) -> Any:
-        return fast.compiled_world(self.env, own_dynamics=(ChangingLayouts,))
-
     def _learn_fast(self, n_steps: int, max_episodes: int, world: Any, limit: Any) -> None:
         w = dyna_fast.world_arrays(world)
         changing = isinstance(world, ChangingLayouts)
         clock = np.array([world.layout, world.total_steps] if changing else [0, 0], dtype=np.int64)
-        loop, ep_ret, out_r, out_l, max_steps = self._fast_buffers(n_steps, max_episodes, limit)
+        loop, ep_ret, out_r, out_l, max_steps = loops.fast_buffers(self, n_steps, max_episodes, limit)
         alpha_kind = 1 if isinstance(self.alpha, VisitCountStepSize) else 0
         chunk = np.zeros(4, dtype=np.int64)
         expl_params, alpha_params = self.exploration.params(), self.alpha.params()
@@ -200,7 +198,9 @@ class DynaQ(QLearning):
             if int(clock[dyna_fast.CL_LAYOUT]) != world.layout:
                 world.set_layout(int(clock[dyna_fast.CL_LAYOUT]))
             world.total_steps = int(clock[dyna_fast.CL_TOTAL])
-        self._fast_done(n_done, loop, ep_ret, out_r, out_l, world, limit)
+        loops.fast_done(self, n_done, loop, ep_ret, out_r, out_l, world)
+        if limit is not None:  # Gymnasium's private count, as before (the tabular loops no longer write it)
+            limit._elapsed_steps = self._ep_len
 
     # ------------------------------------------------------------------ persistence
     def get_parameters(self) -> dict[str, Any]:
@@ -236,6 +236,28 @@ def _check_model(chk: Loaded, arrays: dict[str, np.ndarray], n_s: int, n_a: int)
     listed = chk.indices("planning_pairs", arrays["planning_pairs"], n_s * n_a)[:n_pairs]
     if np.unique(listed).size != n_pairs or not np.array_equal(np.sort(listed), modelled):
         raise chk.fail(f"the planning list's {n_pairs} pairs are not the {modelled.size} pairs in the model")
+
+
+def _world_refusal(agent: Any, cb: Any, world: Any) -> str | None:
+    if world is None:
+        return "the env is not a built-in tabular world (or is wrapped by a wrapper that changes its data)"
+    if cb is not None:
+        return "callbacks run on the per-step loop"
+    if not isinstance(agent.rng, np.random.Generator):
+        return "the agent's random stream is scripted (verification mode runs per step)"
+    if not agent.exploration.compiled:
+        return f"the exploration {agent.exploration.to_dict()} (the thesis tie-break) runs per step only"
+    return None
+
+
+def _learn_world(agent: Any, n_steps: int, max_episodes: int, cb: Any, world: Any) -> bool:
+    agent._learn_fast(n_steps, max_episodes, *world)
+    return True
+
+
+loops.register_loops("dyna", "tabular_world", loops.Loop(
+    _learn_world, _world_refusal, lambda env: fast.compiled_world(env, own_dynamics=(ChangingLayouts,))))
+loops.register_loops("dyna", "gymnasium", loops.Loop(loops.learn_generic, lambda agent, cb, world: None))
 
 
 @register_agent

@@ -19,11 +19,3 @@ class ExpectedSarsa(TabularAgent):
 
     name = "expected_sarsa"
     algorithm = fast.EXPECTED_SARSA
-
-    def _bootstrap(self, s2: int, next_action: int | None) -> float:
-        if not self.exploration.compiled:  # the thesis tie-break: not uniform over ties
-            row = self.q_table[s2]
-            return float(self.exploration.probabilities(row, self.num_timesteps) @ row)
-        return float(
-            fast.expected_value(self.q_table, s2, self.exploration.code, self.exploration.params(), self.num_timesteps)
-        )

@@ -12,61 +12,244 @@ fixed order, on every path (per-step Python, compiled, batched):
   is drawn at *every* greedy choice, the search starts at action ``floor(u · n_actions)``,
   runs through the actions cyclically and keeps the first strict maximum.  Tied maxima are
   then not equally likely (the one after a run of lower values is favoured), and a draw is
-  made even when nothing ties.  It runs on the per-step path only (``compiled`` is False).
+  made even when nothing ties.
 * **ε-greedy**: ``u`` decides explore (``u < ε``) or exploit; exploring draws a second ``u``
   and takes action ``floor(u · n_actions)``; exploiting is greedy as above;
 * **Boltzmann**: ``p(a) ∝ exp((Q(s,a) − max Q(s)) / T)``; one ``u``, and the first action
   whose cumulative probability exceeds ``u``.
 
 ε and T are schedules over the agent's step counter (rising or falling temperature).
+
+The rules are written once, compiled (:func:`_choose_tie`, :func:`_probability`,
+:func:`_expected`); the compiled loops of :mod:`fuzzyrl.agents.fast` read their uniforms from
+blocks (``u[pa], u[pa + 1], …``), and a call from Python (:meth:`Exploration.select`, a
+learner's per-step path) draws them one ``rng.random()`` at a time, only as many as the rule
+reads (:func:`select_from`), so any :data:`~fuzzyrl.policies.RandomStream` (a Generator, a
+:class:`~fuzzyrl.agents.streams.ScriptedStream`) works.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
+from numba import njit
 
 from fuzzyrl.agents.schedules import Schedule, as_schedule
+from fuzzyrl.agents.streams import _uniform
 from fuzzyrl.errors import ConfigError
-from fuzzyrl.policies import RandomStream, greedy_action
+from fuzzyrl.policies import RandomStream, greedy_action  # noqa: F401 - re-exported
 
 GREEDY, EPSILON_GREEDY, BOLTZMANN = 0, 1, 2
 #: how the greedy rule breaks ties (see the module docstring)
 TIE_BREAKS: tuple[str, ...] = ("uniform", "random_start")
+UNIFORM, RANDOM_START = 0, 1  # their codes
+#: the most uniforms one choice reads (ε-greedy: explore or not, then the action or the tie)
+CHOICE_DRAWS = 2
+
+
+@njit(cache=True)
+def _tied(q: Any, s: int, best: float, n_ties: int, u: float) -> int:
+    """The ``floor(u · n_ties)``-th action of row ``s`` whose value is ``best``."""
+    pick = int(u * n_ties)
+    if pick > n_ties - 1:
+        pick = n_ties - 1
+    n = q.shape[1]
+    for a in range(n):
+        if q[s, a] == best:
+            if pick == 0:
+                return a
+            pick -= 1
+    return n - 1
+
+
+@njit(cache=True)
+def _random_start(q: Any, s: int, u: float) -> int:
+    """The thesis's max search: from action ``floor(u · n)``, cyclically, the first strict maximum."""
+    n = q.shape[1]
+    start = int(u * n)
+    if start > n - 1:
+        start = n - 1
+    best_a = start
+    best = q[s, start]
+    for k in range(1, n):
+        a = (start + k) % n
+        if q[s, a] > best:
+            best_a = a
+            best = q[s, a]
+    return best_a
+
+
+@njit(cache=True)
+def _explore(u: float, n: int) -> int:
+    a = int(u * n)
+    return a if a < n else n - 1
+
+
+@njit(cache=True)
+def _boltzmann(q: Any, s: int, temp: float, u: float) -> int:
+    """Boltzmann's pick for ``u``: the first action whose cumulative weight exceeds ``u`` times the total."""
+    n = q.shape[1]
+    best = q[s, 0]
+    for a in range(1, n):
+        if q[s, a] > best:
+            best = q[s, a]
+    total = 0.0
+    for a in range(n):
+        total += math.exp((q[s, a] - best) / temp)
+    x = u * total
+    acc = 0.0
+    for a in range(n - 1):
+        acc += math.exp((q[s, a] - best) / temp)
+        if x < acc:
+            return a
+    return n - 1
+
+
+@njit(cache=True, inline="always")
+def _choose_tie(q: Any, s: int, expl: int, param: float, u: Any, pa: int, tie: int) -> tuple[int, int]:
+    """The exploration policy ``expl`` (``param``: ε or T now; ``tie``: ``UNIFORM`` or
+    ``RANDOM_START``) at row ``s``, reading the uniforms ``u[pa], u[pa + 1], …`` (or drawing
+    from a Generator ``u``) in the module docstring's order; returns ``(action, next pa)``."""
+    n_a = q.shape[1]
+    if expl == BOLTZMANN:
+        return _boltzmann(q, s, param, _uniform(u, pa)), pa + 1
+    if expl == EPSILON_GREEDY:
+        if _uniform(u, pa) < param:
+            return _explore(_uniform(u, pa + 1), n_a), pa + 2
+        pa += 1
+    if tie == RANDOM_START:
+        return _random_start(q, s, _uniform(u, pa)), pa + 1
+    a = 0
+    best = q[s, 0]
+    n_ties = 1
+    for j in range(1, n_a):
+        v = q[s, j]
+        if v > best:
+            best = v
+            a = j
+            n_ties = 1
+        elif v == best:
+            n_ties += 1
+    if n_ties > 1:
+        return _tied(q, s, best, n_ties, _uniform(u, pa)), pa + 1
+    return a, pa
+
+
+@njit(cache=True, inline="always")
+def _choose(q: Any, s: int, expl: int, param: float, u: Any, pa: int) -> tuple[int, int]:
+    """:func:`_choose_tie` with the uniform tie-break."""
+    return _choose_tie(q, s, expl, param, u, pa, UNIFORM)
+
+
+@njit(cache=True)
+def _probe(q: Any, s: int, expl: int, param: float, u: Any, tie: int) -> tuple[int, int]:
+    return _choose_tie(q, s, expl, param, u, 0, tie)
+
+
+def select_from(q: np.ndarray, s: int, expl: int, param: float, tie: int, rng: RandomStream) -> int:
+    """:func:`_choose_tie` called from Python, drawing from ``rng`` one ``random()`` at a time and
+    only the uniforms the rule reads: the rule is run on the draws so far (NaN beyond them)
+    and, when it read past them, run again with one more draw (it has no side effects)."""
+    buf = np.full(CHOICE_DRAWS, np.nan)
+    n = 0
+    while True:
+        a, used = _probe(q, s, expl, param, buf, tie)
+        if used <= n:
+            return int(a)
+        buf[n] = rng.random()
+        n += 1
+
+
+@njit(cache=True, inline="always")
+def _probability(q: Any, s: int, a: int, expl: int, param: float, tie: int, best: float, n_ties: int) -> float:
+    """π(a|s) of ε-greedy (``param`` ε) or greedy (``param`` 0); ``best`` and ``n_ties``: the
+    row's maximum and how many actions reach it.  Random start: ``1/n`` per start whose
+    cyclic search ends on ``a``."""
+    n = q.shape[1]
+    p = param / n
+    if q[s, a] != best:
+        return p
+    if tie == UNIFORM:
+        return p + (1.0 - param) / n_ties
+    share = 0.0
+    for start in range(n):
+        b = start
+        while q[s, b] != best:
+            b = (b + 1) % n
+        if b == a:
+            share += 1.0 / n
+    return p + (1.0 - param) * share
+
+
+@njit(cache=True, inline="always")
+def _max_ties(q: Any, s: int) -> tuple[float, int]:
+    n = q.shape[1]
+    best = q[s, 0]
+    for a in range(1, n):
+        if q[s, a] > best:
+            best = q[s, a]
+    n_ties = 0
+    for a in range(n):
+        if q[s, a] == best:
+            n_ties += 1
+    return best, n_ties
+
+
+@njit(cache=True, inline="always")
+def _expected(q: Any, s: int, expl: int, param: float, tie: int) -> float:
+    """Σ_a π(a|s) Q(s,a) for the exploration policy (``param``: ε or T, 0 for greedy)."""
+    n = q.shape[1]
+    best, n_ties = _max_ties(q, s)
+    if expl == BOLTZMANN:
+        total = 0.0
+        acc = 0.0
+        for a in range(n):
+            w = math.exp((q[s, a] - best) / param)
+            total += w
+            acc += w * q[s, a]
+        return acc / total
+    eps = param if expl == EPSILON_GREEDY else 0.0
+    out = 0.0
+    for a in range(n):
+        out += _probability(q, s, a, expl, eps, tie, best, n_ties) * q[s, a]
+    return out
+
+
+@njit(cache=True)
+def _probabilities(q: Any, expl: int, param: float, tie: int) -> Any:
+    """π(·|s) of row 0 of ``q``."""
+    n = q.shape[1]
+    out = np.empty(n)
+    best, n_ties = _max_ties(q, 0)
+    if expl == BOLTZMANN:
+        total = 0.0
+        for a in range(n):
+            out[a] = math.exp((q[0, a] - best) / param)
+            total += out[a]
+        return out / total
+    eps = param if expl == EPSILON_GREEDY else 0.0
+    for a in range(n):
+        out[a] = _probability(q, 0, a, expl, eps, tie, best, n_ties)
+    return out
+
+
+def _as_row(q_row: Any) -> np.ndarray:
+    return np.ascontiguousarray(q_row, dtype=np.float64).reshape(1, -1)
 
 
 def greedy_action_random_start(q_row: Any, rng: RandomStream) -> int:
     """The thesis's greedy rule: the max search starts at a random action and keeps the first
     strict maximum met going round (one draw always; see the module docstring)."""
-    n = len(q_row)
-    start = min(int(rng.random() * n), n - 1)
-    best_a, best = start, q_row[start]
-    for k in range(1, n):
-        a = (start + k) % n
-        if q_row[a] > best:
-            best_a, best = a, q_row[a]
-    return best_a
+    return select_from(_as_row(q_row), 0, GREEDY, 0.0, RANDOM_START, rng)
 
 
 def greedy_probabilities(q_row: np.ndarray, tie_break: str = "uniform") -> np.ndarray:
     """The greedy policy's action probabilities: uniform over the tied maxima, or, for the
     thesis's rule, the share of start actions whose cyclic search ends on each of them."""
-    q = np.asarray(q_row, dtype=np.float64)
-    best = q == q.max()
-    if tie_break == "uniform":
-        return best / best.sum()
-    n = len(q)
-    out = np.zeros(n)
-    for start in range(n):
-        a = start
-        while not best[a]:
-            a = (a + 1) % n
-        out[a] += 1.0 / n
-    return out
+    return _probabilities(_as_row(q_row), GREEDY, 0.0, TIE_BREAKS.index(tie_break))
 
 
 def _check_tie_break(value: Any, where: str) -> str:
@@ -75,16 +258,22 @@ def _check_tie_break(value: Any, where: str) -> str:
     return str(value)
 
 
-def _greedy_rule(tie_break: str) -> Callable[[Any, RandomStream], int]:
-    return greedy_action if tie_break == "uniform" else greedy_action_random_start
-
-
 class Exploration(Protocol):
     code: int
 
     @property
+    def tie(self) -> int:
+        """The tie-break's code (``UNIFORM``, ``RANDOM_START``)."""
+        ...
+
+    @property
     def compiled(self) -> bool:
-        """Whether the compiled loops implement this strategy (else learn() runs per step)."""
+        """Whether loops that know only the uniform tie-break (fuzzy Q-learning's, Dyna's)
+        implement this strategy; the tabular learners' loops implement every strategy."""
+        ...
+
+    def param(self, t: int) -> float:
+        """ε or T at step ``t`` (0 for greedy)."""
         ...
 
     def select(self, q_row: Any, t: int, rng: RandomStream) -> int: ...
@@ -96,12 +285,28 @@ class Exploration(Protocol):
     def to_dict(self) -> dict[str, Any]: ...
 
 
+class _Rule:
+    """``select`` and ``probabilities`` of a strategy, through the compiled rules."""
+
+    code: int
+    tie: int
+
+    def param(self, t: int) -> float:
+        return 0.0
+
+    def select(self, q_row: Any, t: int, rng: RandomStream) -> int:
+        return select_from(_as_row(q_row), 0, self.code, self.param(t), self.tie, rng)
+
+    def probabilities(self, q_row: np.ndarray, t: int) -> np.ndarray:
+        return _probabilities(_as_row(q_row), self.code, self.param(t), self.tie)
+
+
 def _tie_dict(tie_break: str) -> dict[str, Any]:
     return {} if tie_break == "uniform" else {"tie_break": tie_break}
 
 
 @dataclass(frozen=True)
-class Greedy:
+class Greedy(_Rule):
     """Always the greedy action; ``tie_break`` ``"uniform"`` (ties at random) or
     ``"random_start"`` (the thesis's max search from a random element)."""
 
@@ -115,11 +320,9 @@ class Greedy:
     def compiled(self) -> bool:
         return self.tie_break == "uniform"
 
-    def select(self, q_row: Any, t: int, rng: RandomStream) -> int:
-        return _greedy_rule(self.tie_break)(q_row, rng)
-
-    def probabilities(self, q_row: np.ndarray, t: int) -> np.ndarray:
-        return greedy_probabilities(q_row, self.tie_break)
+    @property
+    def tie(self) -> int:  # type: ignore[override]
+        return TIE_BREAKS.index(self.tie_break)
 
     def params(self) -> np.ndarray:
         return np.zeros(5)
@@ -129,7 +332,7 @@ class Greedy:
 
 
 @dataclass(frozen=True)
-class EpsilonGreedy:
+class EpsilonGreedy(_Rule):
     """Explore with probability ε (a float or schedule in [0, 1]), else greedy.
 
     Costello's "90% exploitation" (Costello 2007) is ``EpsilonGreedy(0.1)``; his learner's max
@@ -150,15 +353,12 @@ class EpsilonGreedy:
     def compiled(self) -> bool:
         return self.tie_break == "uniform"
 
-    def select(self, q_row: Any, t: int, rng: RandomStream) -> int:
-        if rng.random() < self.epsilon.value(t):
-            n = len(q_row)
-            return min(int(rng.random() * n), n - 1)
-        return _greedy_rule(self.tie_break)(q_row, rng)
+    @property
+    def tie(self) -> int:  # type: ignore[override]
+        return TIE_BREAKS.index(self.tie_break)
 
-    def probabilities(self, q_row: np.ndarray, t: int) -> np.ndarray:
-        eps = self.epsilon.value(t)
-        return eps / len(q_row) + (1.0 - eps) * greedy_probabilities(q_row, self.tie_break)
+    def param(self, t: int) -> float:
+        return self.epsilon.value(t)
 
     def params(self) -> np.ndarray:
         return np.concatenate([[float(self.epsilon.code)], self.epsilon.params()])
@@ -168,11 +368,12 @@ class EpsilonGreedy:
 
 
 @dataclass(frozen=True)
-class Boltzmann:
+class Boltzmann(_Rule):
     """Softmax over Q with temperature T (a float or schedule, T > 0)."""
 
     temperature: Schedule
     code = BOLTZMANN
+    tie = UNIFORM
     compiled = True
 
     def __init__(self, temperature: float | Schedule = 1.0) -> None:
@@ -180,24 +381,8 @@ class Boltzmann:
         sched.check_within("temperature", 0.0, None, "Boltzmann", low_open=True)
         object.__setattr__(self, "temperature", sched)
 
-    def probabilities(self, q_row: np.ndarray, t: int) -> np.ndarray:
-        temp = self.temperature.value(t)
-        q = np.asarray(q_row, dtype=np.float64)
-        w = np.exp((q - q.max()) / temp)
-        return w / w.sum()
-
-    def select(self, q_row: Any, t: int, rng: RandomStream) -> int:
-        temp = self.temperature.value(t)
-        n = len(q_row)
-        best = max(q_row)
-        weights = [math.exp((q_row[a] - best) / temp) for a in range(n)]
-        u = rng.random() * sum(weights)
-        acc = 0.0
-        for a in range(n - 1):
-            acc += weights[a]
-            if u < acc:
-                return a
-        return n - 1
+    def param(self, t: int) -> float:
+        return self.temperature.value(t)
 
     def params(self) -> np.ndarray:
         return np.concatenate([[float(self.temperature.code)], self.temperature.params()])

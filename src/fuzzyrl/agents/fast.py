@@ -14,7 +14,6 @@ bootstraps from the next state and resets, exactly as ``learn()`` does on the ge
 from __future__ import annotations
 
 import functools
-import math
 import threading
 from typing import Any
 
@@ -23,14 +22,25 @@ import numpy as np
 from gymnasium.wrappers import OrderEnforcing, PassiveEnvChecker, TimeLimit
 from numba import njit
 
-from fuzzyrl.agents.exploration import BOLTZMANN, EPSILON_GREEDY, GREEDY
-from fuzzyrl.agents.schedules import CONSTANT, EXPONENTIAL, LINEAR
+from fuzzyrl.agents.exploration import (  # noqa: F401 - the compiled rules, re-exported for the other loops
+    GREEDY,
+    UNIFORM,
+    _boltzmann,
+    _choose,
+    _choose_tie,
+    _expected,
+    _explore,
+    _tied,
+)
+from fuzzyrl.agents.schedules import CONSTANT, EXPONENTIAL, LINEAR, _sched
+from fuzzyrl.agents.step_size import _step_size
 from fuzzyrl.envs.tabular import TabularEnv
 
 Q_LEARNING, SARSA, EXPECTED_SARSA, R_LEARNING = 0, 1, 2, 3
 
-# Indices of the int64 loop-state vector shared with Python.
-ST_STATE, ST_PENDING, ST_EP_LEN, ST_T, ST_N_EP = 0, 1, 2, 3, 4
+# Indices of the int64 loop-state vector shared with Python (``ST_AT_END``: the loop stopped
+# at an episode's end and left the reset to Python).
+ST_STATE, ST_PENDING, ST_EP_LEN, ST_T, ST_N_EP, ST_AT_END = 0, 1, 2, 3, 4, 5
 
 #: The most uniforms one step of a :func:`tabular_kernel` loop takes from the env's stream (the step's
 #: outcome and a reset) and from the agent's (Sarsa: a tie-broken ε-greedy choice at the
@@ -41,22 +51,6 @@ BLOCK = 1 << 16
 #: Steps' worth of uniforms in the first block of a loop that refills with
 #: :meth:`~fuzzyrl.agents.streams.UniformBlock.refill` (``learn`` for one episode draws little).
 FIRST_STEPS = 256
-
-
-@njit(cache=True, inline="always")
-def _sched(kind: int, a: float, b: float, c: float, t: int) -> float:
-    """The schedule of kind ``kind`` with parameters ``a, b, c`` (see ``Schedule.params``) at
-    step ``t``: Python's arithmetic, in the same order."""
-    if kind == CONSTANT:
-        return a
-    if kind == LINEAR:
-        frac = t / c
-        if frac > 1.0:
-            frac = 1.0
-        return a + (b - a) * frac
-    if kind == EXPONENTIAL:
-        return b + (a - b) * math.pow(c, float(t))  # a float exponent: libm pow, as Python
-    return np.nan
 
 
 @njit(cache=True)
@@ -102,47 +96,6 @@ def _argmax_ties(q: Any, s: int) -> tuple[int, float, int]:
 
 
 @njit(cache=True)
-def _tied(q: Any, s: int, best: float, n_ties: int, u: float) -> int:
-    """The ``floor(u · n_ties)``-th action of row ``s`` whose value is ``best``."""
-    pick = int(u * n_ties)
-    if pick > n_ties - 1:
-        pick = n_ties - 1
-    n = q.shape[1]
-    for a in range(n):
-        if q[s, a] == best:
-            if pick == 0:
-                return a
-            pick -= 1
-    return n - 1
-
-
-@njit(cache=True)
-def _explore(u: float, n: int) -> int:
-    a = int(u * n)
-    return a if a < n else n - 1
-
-
-@njit(cache=True)
-def _boltzmann(q: Any, s: int, temp: float, u: float) -> int:
-    """Boltzmann's pick for ``u``: the same arithmetic, in the same order, as exploration.py."""
-    n = q.shape[1]
-    best = q[s, 0]
-    for a in range(1, n):
-        if q[s, a] > best:
-            best = q[s, a]
-    total = 0.0
-    for a in range(n):
-        total += math.exp((q[s, a] - best) / temp)
-    x = u * total
-    acc = 0.0
-    for a in range(n - 1):
-        acc += math.exp((q[s, a] - best) / temp)
-        if x < acc:
-            return a
-    return n - 1
-
-
-@njit(cache=True)
 def _outcome_sa(cum: Any, s: int, a: int, n: int, u: float) -> int:
     """The first ``k < n`` with ``u < cum[s, a, k]`` (the rule of :mod:`fuzzyrl.envs.tabular`;
     indexed in place: a view would cost a reference)."""
@@ -153,62 +106,16 @@ def _outcome_sa(cum: Any, s: int, a: int, n: int, u: float) -> int:
 
 
 @njit(cache=True)
-def _greedy(q: Any, s: int, rng: Any) -> int:
-    first, best, n_ties = _argmax_ties(q, s)
-    return first if n_ties == 1 else _tied(q, s, best, n_ties, rng.random())
-
-
-@njit(cache=True)
 def _select(q: Any, s: int, expl: int, ep: Any, t: int, rng: Any) -> int:
-    """The exploration policy's action, drawing from the generator ``rng``."""
-    if expl == 1:  # epsilon-greedy
-        if rng.random() < _schedule(ep, t):
-            return _explore(rng.random(), q.shape[1])
-        return _greedy(q, s, rng)
-    if expl == 2:
-        return _boltzmann(q, s, _schedule(ep, t), rng.random())
-    return _greedy(q, s, rng)
-
-
-@njit(cache=True, inline="always")
-def _expected(q: Any, s: int, expl: int, param: float) -> float:
-    """:func:`expected_value` with the schedule's value ``param`` (ε or T) given."""
-    n = q.shape[1]
-    best = q[s, 0]
-    for a in range(1, n):
-        if q[s, a] > best:
-            best = q[s, a]
-    if expl == 2:
-        total = 0.0
-        acc = 0.0
-        for a in range(n):
-            w = math.exp((q[s, a] - best) / param)
-            total += w
-            acc += w * q[s, a]
-        return acc / total
-    eps = param if expl == 1 else 0.0
-    n_ties = 0
-    for a in range(n):
-        if q[s, a] == best:
-            n_ties += 1
-    out = 0.0
-    for a in range(n):
-        p = eps / n
-        if q[s, a] == best:
-            p += (1.0 - eps) / n_ties
-        out += p * q[s, a]
-    return out
-
-
-@njit(cache=True)
-def _expected_value(q: Any, s: int, expl: int, param: float) -> float:
-    return _expected(q, s, expl, param)
+    """The exploration policy's action (uniform tie-break), drawing from the Generator ``rng``:
+    :func:`~fuzzyrl.agents.exploration._choose` with the schedule ``ep`` at ``t``."""
+    return _choose(q, s, expl, _schedule(ep, t) if expl != GREEDY else 0.0, rng, 0)[0]
 
 
 @njit(cache=True)
 def expected_value(q: Any, s: int, expl: int, ep: Any, t: int) -> float:
-    """Σ_a π(a|s) Q(s,a) for the exploration policy (greedy share split over ties)."""
-    return _expected(q, s, expl, _schedule(ep, t) if expl != 0 else 0.0)
+    """Σ_a π(a|s) Q(s,a) for the exploration policy (uniform tie-break)."""
+    return _expected(q, s, expl, _schedule(ep, t) if expl != GREEDY else 0.0, UNIFORM)
 
 
 @njit(cache=True)
@@ -231,15 +138,16 @@ def _start_outcome(cum: Any, u: float) -> int:
 
 
 # Packed parameters of the per-step kernels (``P``): the exploration schedule, the step size
-# (``P_ALPHA_KIND``: 1 for 1/n^power, else a schedule), R-learning's ρ schedule, γ, ρ, and the
-# return of the episode in progress (the trainer's).
-P_EXPL, P_ALPHA_KIND, P_ALPHA, P_RHO_STEP, P_GAMMA, P_RHO, P_RETURN, P_SIZE = 0, 4, 5, 9, 13, 14, 15, 16
+# (``P_ALPHA_KIND``: 1 for 1/n^power, else a schedule), R-learning's ρ schedule, γ, ρ, the
+# return of the episode in progress (the trainer's) and the tie-break (``exploration.UNIFORM``…).
+P_EXPL, P_ALPHA_KIND, P_ALPHA, P_RHO_STEP, P_GAMMA, P_RHO, P_RETURN, P_TIE, P_SIZE = 0, 4, 5, 9, 13, 14, 15, 16, 17
 
 
 def pack_parameters(expl_params: Any, alpha_kind: int, alpha_params: Any, rho_params: Any, gamma: float,
-                    rho: float) -> np.ndarray:  # fmt: skip
+                    rho: float, tie: int = UNIFORM) -> np.ndarray:  # fmt: skip
     """The ``P`` vector the compiled loops read (schedules as ``[kind, a, b, c]``)."""
     p = np.zeros(P_SIZE)
+    p[P_TIE] = tie
     p[P_EXPL:P_EXPL + 4] = expl_params[:4]
     p[P_ALPHA_KIND] = alpha_kind
     p[P_ALPHA:P_ALPHA + 4] = alpha_params[:4]
@@ -254,66 +162,54 @@ def _unpack(p: Any) -> tuple[float, ...]:
     """``p`` as a tuple of floats, read once: the loops keep their parameters in registers
     (read from the array, they would be reloaded after every store to the Q-table, which
     the compiler cannot tell apart from them)."""
-    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15])
+    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15],
+            p[16])
 
 
 @njit(cache=True, inline="always")
-def _choose(q: Any, s: int, expl: int, param: float, u: Any, pa: int) -> tuple[int, int]:
-    """The exploration policy's action at ``s`` (``param``: ε or T now) reading the uniforms
-    ``u[pa], u[pa + 1], …`` in exploration.py's order; returns ``(action, next pa)``."""
-    n_a = q.shape[1]
-    if expl == BOLTZMANN:
-        return _boltzmann(q, s, param, u[pa]), pa + 1
-    if expl == EPSILON_GREEDY:
-        if u[pa] < param:
-            return _explore(u[pa + 1], n_a), pa + 2
-        pa += 1
-    a = 0
-    best = q[s, 0]
-    n_ties = 1
-    for j in range(1, n_a):
-        v = q[s, j]
-        if v > best:
-            best = v
-            a = j
-            n_ties = 1
-        elif v == best:
-            n_ties += 1
-    if n_ties > 1:
-        return _tied(q, s, best, n_ties, u[pa]), pa + 1
-    return a, pa
+def _alpha(visits: Any, s: int, a: int, t: int, p: Any) -> float:
+    """Count the update of ``(s, a)`` and return its step size (``p``: ``P_*``, unpacked)."""
+    n_sa = visits[s, a] + 1
+    visits[s, a] = n_sa
+    return _step_size(p[P_ALPHA_KIND], p[P_ALPHA], p[P_ALPHA + 1], p[P_ALPHA + 2], p[P_ALPHA + 3], t, n_sa)
+
+
+@njit(cache=True, inline="always")
+def _next_value(alg: int, expl: int, q: Any, s2: int, a2: int, param: float, tie: int) -> float:
+    """B(s', a'): ``max_a' Q(s', a')`` (Q-learning, R-learning), ``Q(s', a')`` (Sarsa) or
+    ``Σ π(a'|s') Q(s', a')`` (Expected Sarsa, ``param``: ε or T now)."""
+    if alg == SARSA:
+        return q[s2, a2]
+    if alg == EXPECTED_SARSA:
+        return _expected(q, s2, expl, param, tie)
+    return _row_max(q, s2)
 
 
 @njit(cache=True, inline="always")
 def _learn(alg: int, expl: int, q: Any, visits: Any, s: int, a: int, r: float, s2: int, a2: int, term: bool,
-           t: int, p: Any, rho: float, param: float) -> float:  # fmt: skip
-    """One TD update of ``q[s, a]`` (``TabularAgent._update_index`` or R-learning's, the same
-    arithmetic in the same order) with the parameters ``p`` (``P_*``, unpacked) and the
-    exploration schedule's value ``param`` at ``t``; returns ρ."""
-    n_sa = visits[s, a] + 1
-    visits[s, a] = n_sa
-    if p[P_ALPHA_KIND] == 1.0:
-        alpha = 1.0 / math.pow(n_sa, p[P_ALPHA + 1])
-    else:
-        alpha = _sched(int(p[P_ALPHA]), p[P_ALPHA + 1], p[P_ALPHA + 2], p[P_ALPHA + 3], t)
+           t: int, p: Any, rho: float, param: float) -> tuple[float, float]:  # fmt: skip
+    """One TD update of ``q[s, a]`` with the parameters ``p`` (``P_*``, unpacked) and the
+    exploration schedule's value ``param`` at ``t``:
+    ``Q ← Q + α [r + γ·B(s', a') − Q]`` (terminal: ``B = 0``), or R-learning's pair
+    ``R ← R + α [r − ρ + max R(s') − R]`` and, after a greedy action,
+    ``ρ ← ρ + β [r + max R(s') − max R(s) − ρ]``; returns ``(ρ, TD error)``."""
+    alpha = _alpha(visits, s, a, t, p)
     if alg == R_LEARNING:
         greedy = q[s, a] == _row_max(q, s)
         m2 = 0.0 if term else _row_max(q, s2)
-        q[s, a] += alpha * (r - rho + m2 - q[s, a])
+        td = r - rho + m2 - q[s, a]
+        q[s, a] += alpha * td
         if greedy:
             rho_step = _sched(int(p[P_RHO_STEP]), p[P_RHO_STEP + 1], p[P_RHO_STEP + 2], p[P_RHO_STEP + 3], t)
             rho += rho_step * (r + m2 - _row_max(q, s) - rho)
-        return rho
+        return rho, td
     if term:
         target = r
-    elif alg == Q_LEARNING:
-        target = r + p[P_GAMMA] * _row_max(q, s2)
-    elif alg == SARSA:
-        target = r + p[P_GAMMA] * q[s2, a2]
     else:
-        target = r + p[P_GAMMA] * _expected_value(q, s2, expl, param)
-    q[s, a] += alpha * (target - q[s, a])
-    return rho
+        target = r + p[P_GAMMA] * _next_value(alg, expl, q, s2, a2, param, int(p[P_TIE]))
+    td = target - q[s, a]
+    q[s, a] += alpha * td
+    return rho, td
 
 
 @njit(cache=True, inline="always")
@@ -361,7 +257,7 @@ def _make_kernel(alg: int, det: bool) -> Any:
     def run(
         expl: int, n_steps: int, q: Any, visits: Any, n_out: Any, next_state: Any, cum_prob: Any, reward: Any,
         terminal: Any, init_states: Any, init_cum: Any, p: Any, max_episode_steps: int, loop: Any,
-        env_u: Any, agent_u: Any, upos: Any, out_returns: Any, out_lengths: Any, max_episodes: int,
+        env_u: Any, agent_u: Any, upos: Any, out_returns: Any, out_lengths: Any, max_episodes: int, stop_at: int,
     ) -> int:  # fmt: skip
         """Run ``n_steps`` steps with the exploration ``expl`` (its code), or until
         ``max_episodes`` episodes end (``-1``: no limit), or until a block of uniforms runs
@@ -374,8 +270,12 @@ def _make_kernel(alg: int, det: bool) -> Any:
         positions ``upos = [env, agent]`` on (updated on return): the doubles their generators
         would have returned one ``random()`` call at a time (see :class:`UniformBlock`).  A
         step starts only while ``ENV_DRAWS`` and ``AGENT_DRAWS`` uniforms are left; a
-        deterministic world's draws are counted, never read."""
+        deterministic world's draws are counted, never read.  With ``stop_at ≥ 0`` the loop
+        stops at the first episode end from step ``stop_at`` on (or the last of
+        ``max_episodes``), before that reset (``loop[ST_AT_END] = 1``): the caller resets
+        through the env's wrappers."""
         prm = _unpack(p)
+        tie = int(prm[P_TIE])
         s = loop[ST_STATE]
         pending = loop[ST_PENDING]
         ep_len = loop[ST_EP_LEN]
@@ -386,7 +286,6 @@ def _make_kernel(alg: int, det: bool) -> Any:
         pe = upos[0]
         pa = upos[1]
         start = init_states[0]
-        n_a = q.shape[1]
         done = 0
         stop = False
         while not stop:
@@ -396,33 +295,11 @@ def _make_kernel(alg: int, det: bool) -> Any:
                 break
             for _ in range(safe):
                 done += 1
-                # _choose, written out here and below: inlined by Numba, a helper taking the
-                # Q-table still costs atomic reference counts (more than the rest of a step).
                 param = _param(expl, prm, t)
                 if pending >= 0:
                     a = pending
-                elif expl == BOLTZMANN:
-                    a = _boltzmann(q, s, param, agent_u[pa])
-                    pa += 1
-                elif expl == EPSILON_GREEDY and agent_u[pa] < param:
-                    a = _explore(agent_u[pa + 1], n_a)
-                    pa += 2
                 else:
-                    pa += expl  # ε-greedy's exploit draw; none for greedy
-                    a = 0
-                    best = q[s, 0]
-                    n_ties = 1
-                    for j in range(1, n_a):
-                        v = q[s, j]
-                        if v > best:
-                            best = v
-                            a = j
-                            n_ties = 1
-                        elif v == best:
-                            n_ties += 1
-                    if n_ties > 1:
-                        a = _tied(q, s, best, n_ties, agent_u[pa])
-                        pa += 1
+                    a, pa = _choose_tie(q, s, expl, param, agent_u, pa, tie)
                 if det:
                     k = 0
                 else:
@@ -434,30 +311,8 @@ def _make_kernel(alg: int, det: bool) -> Any:
                 ep_len += 1
                 a2 = -1
                 if sarsa and not term:
-                    param2 = _param(expl, prm, t + 1)
-                    if expl == BOLTZMANN:
-                        a2 = _boltzmann(q, s2, param2, agent_u[pa])
-                        pa += 1
-                    elif expl == EPSILON_GREEDY and agent_u[pa] < param2:
-                        a2 = _explore(agent_u[pa + 1], n_a)
-                        pa += 2
-                    else:
-                        pa += expl
-                        a2 = 0
-                        best = q[s2, 0]
-                        n_ties = 1
-                        for j in range(1, n_a):
-                            v = q[s2, j]
-                            if v > best:
-                                best = v
-                                a2 = j
-                                n_ties = 1
-                            elif v == best:
-                                n_ties += 1
-                        if n_ties > 1:
-                            a2 = _tied(q, s2, best, n_ties, agent_u[pa])
-                            pa += 1
-                rho = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, rho, param)
+                    a2, pa = _choose_tie(q, s2, expl, _param(expl, prm, t + 1), agent_u, pa, tie)
+                rho = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, rho, param)[0]
                 t += 1
                 ret += r
                 if term or (max_episode_steps > 0 and ep_len >= max_episode_steps):
@@ -466,6 +321,12 @@ def _make_kernel(alg: int, det: bool) -> Any:
                     n_done += 1
                     ret = 0.0
                     ep_len = 0
+                    if stop_at >= 0 and (t >= stop_at or n_done == max_episodes):
+                        s = s2
+                        pending = -1
+                        loop[ST_AT_END] = 1
+                        stop = True
+                        break
                     s = start if det else init_states[_start_outcome(init_cum, env_u[pe])]
                     pe += 1
                     pending = -1
@@ -495,7 +356,8 @@ _KERNELS = _Cache(_make_kernel)
 @njit(cache=True, nogil=True)
 def choose_step(q: Any, p: Any, u: Any, upos: Any, expl: int, s: int, t: int) -> int:
     """The agent's choice at ``s`` on the per-step path (see :func:`learn_step`)."""
-    a, upos[0] = _choose(q, s, expl, _param(expl, _unpack(p), t), u, upos[0])
+    prm = _unpack(p)
+    a, upos[0] = _choose_tie(q, s, expl, _param(expl, prm, t), u, upos[0], int(prm[P_TIE]))
     return a
 
 
@@ -507,19 +369,47 @@ def learn_step(q: Any, visits: Any, p: Any, u: Any, upos: Any, alg: int, expl: i
     ``s2`` — Sarsa's, or, when ``next_action``, the one the next step would choose — or -1
     (the episode ended, ``end``, or ``next_action`` is false).  The agent's uniforms are read
     from ``u`` at ``upos[0]`` (at most ``AGENT_DRAWS`` per step), ρ from ``p[P_RHO]``, as in
-    :func:`tabular_kernel`'s loop, whose arithmetic this is (same numbers).  The
+    :func:`tabular_kernel`'s loop, whose pieces this calls (same numbers).  The
     configuration is an argument here: a branch costs nothing beside a call from Python."""
     prm = _unpack(p)
+    tie = int(prm[P_TIE])
     pa = upos[0]
     a2 = -1
     sarsa = alg == SARSA
     if sarsa and not term:
-        a2, pa = _choose(q, s2, expl, _param(expl, prm, t + 1), u, pa)
-    p[P_RHO] = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, prm[P_RHO], _param(expl, prm, t))
+        a2, pa = _choose_tie(q, s2, expl, _param(expl, prm, t + 1), u, pa, tie)
+    p[P_RHO] = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, prm[P_RHO], _param(expl, prm, t))[0]
     if not (end or sarsa) and next_action:
-        a2, pa = _choose(q, s2, expl, _param(expl, prm, t + 1), u, pa)
+        a2, pa = _choose_tie(q, s2, expl, _param(expl, prm, t + 1), u, pa, tie)
     upos[0] = pa
     return -1 if end else a2
+
+
+@njit(cache=True)
+def update_step(q: Any, visits: Any, p: Any, alg: int, expl: int, s: int, a: int, r: float, s2: int, a2: int,
+                term: bool, t: int) -> float:  # fmt: skip
+    """One TD update called from Python (``TabularAgent.update``): :func:`_learn` with ρ
+    read from and written to ``p[P_RHO]``; returns the TD error.  Draws nothing."""
+    prm = _unpack(p)
+    p[P_RHO], td = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, prm[P_RHO], _param(expl, prm, t))
+    return td
+
+
+@njit(cache=True)
+def bootstrap_value(q: Any, p: Any, alg: int, expl: int, s2: int, a2: int, t: int) -> float:
+    """B(s', a') of :func:`_next_value` at step ``t`` (``TabularAgent._bootstrap``)."""
+    prm = _unpack(p)
+    return _next_value(alg, expl, q, s2, a2, _param(expl, prm, t), int(prm[P_TIE]))
+
+
+@njit(cache=True)
+def apply_target(q: Any, visits: Any, p: Any, s: int, a: int, target: float, t: int) -> float:
+    """``Q(s,a) ← Q(s,a) + α [target − Q(s,a)]`` (α counted as in :func:`_learn`); the TD
+    error.  For a learner whose target is computed in Python (its own ``_bootstrap``)."""
+    alpha = _alpha(visits, s, a, t, _unpack(p))
+    td = target - q[s, a]
+    q[s, a] += alpha * td
+    return td
 
 
 #: The schedule codes the compiled loops evaluate.

@@ -16,6 +16,3 @@ class QLearning(TabularAgent):
 
     name = "q_learning"
     algorithm = fast.Q_LEARNING
-
-    def _bootstrap(self, s2: int, next_action: int | None) -> float:
-        return max(self._row(s2))  # a list max beats ndarray.max() on short rows

@@ -7,8 +7,8 @@ R(s,a) are relative (bias) values and ρ estimates the average reward per step; 
 greedy in R is gain-optimal (it maximizes ρ) and, among those, bias-optimal.  ρ is updated
 after R, from the updated row of ``s``, and only when the action taken was greedy with
 respect to R before the update (Mahadevan's "non-exploratory" condition).  A terminal
-transition bootstraps from 0.  Both updates are written ``x + step·(target − x)``, the same
-arithmetic on the per-step and compiled paths.  Zhai et al. 2009 uses Boltzmann exploration with a
+transition bootstraps from 0.  Both updates are written ``x + step·(target − x)``, once,
+compiled (:func:`fuzzyrl.agents.fast._learn`).  Zhai et al. 2009 uses Boltzmann exploration with a
 temperature schedule, the default here.
 
 The names follow MushroomRL's ``RLearning(learning_rate, beta)``: ``alpha`` is the step size
@@ -82,25 +82,6 @@ class RLearning(TabularAgent):
         """ρ's step size (also :attr:`rho_step`)."""
         return self.rho_step
 
-    def _update_index(self, s: int, a: int, r: float, s2: int, terminated: bool, next_action: int | None) -> float:
-        q = self.q_table
-        greedy = q[s, a] == max(q[s].tolist())
-        m2 = 0.0 if terminated else max(q[s2].tolist())
-        n = int(self.visits[s, a]) + 1
-        self.visits[s, a] = n
-        step = self.alpha.value(self.num_timesteps, n)
-        target = r - self.rho + m2
-        q_sa = float(q[s, a])
-        td = target - q_sa
-        q[s, a] = q_sa + step * td
-        if greedy:
-            rho = self.rho
-            self.rho = rho + self.rho_step.value(self.num_timesteps) * (r + m2 - max(q[s].tolist()) - rho)
-        return td
-
-    def _bootstrap(self, s2: int, next_action: int | None) -> float:  # pragma: no cover - not used
-        return max(self.q_table[s2].tolist())
-
     def _rho_value(self) -> float:
         return self.rho
 
@@ -109,6 +90,9 @@ class RLearning(TabularAgent):
 
     def _rho_params(self) -> np.ndarray:
         return np.concatenate([[float(self.rho_step.code)], self.rho_step.params()])
+
+    def _rho_key(self) -> tuple[Any, ...]:
+        return (self.rho_step,)
 
     @classmethod
     def _upgrade_parameters(cls, params: dict[str, Any], version: int) -> dict[str, Any]:

@@ -11,7 +11,6 @@ from __future__ import annotations
 from fuzzyrl.agents import fast
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.tabular import TabularAgent
-from fuzzyrl.errors import ConfigError
 
 
 @register_agent
@@ -21,10 +20,3 @@ class Sarsa(TabularAgent):
     name = "sarsa"
     algorithm = fast.SARSA
     on_policy = True
-
-    def _bootstrap(self, s2: int, next_action: int | None) -> float:
-        if next_action is None:
-            raise ConfigError(
-                "Sarsa.update: next_action is required unless terminated=True (Sarsa bootstraps from Q(s', a'))"
-            )
-        return self._flat()[0][s2 * self._act_indexer.size + next_action]

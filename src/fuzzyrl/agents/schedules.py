@@ -1,9 +1,10 @@
 """Schedules: a parameter (ε, temperature, step size) as a function of the time step ``t``.
 
-A schedule is a small immutable object with ``value(t)``.  Each kind also has a numeric
-code and four parameters so the compiled trainer (:mod:`fuzzyrl.agents.fast`) evaluates it
-exactly as Python does.  ``t`` counts the environment steps the agent has taken, so a
-schedule's state is the agent's step counter: it survives save and load with it.
+A schedule is a small immutable object: a numeric code and parameters ``a, b, c``, the
+declared form that :func:`_sched` (compiled) evaluates.  :meth:`Schedule.value` calls it too,
+so a schedule has one formula, read by the per-step and the compiled code alike.  ``t``
+counts the environment steps the agent has taken, so a schedule's state is the agent's
+step counter: it survives save and load with it.
 
 Kinds:
 
@@ -20,11 +21,28 @@ from dataclasses import asdict, dataclass
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.validation import check_int, check_range
 
 CONSTANT, LINEAR, EXPONENTIAL = 0, 1, 2
+
+
+@njit(cache=True, inline="always")
+def _sched(kind: int, a: float, b: float, c: float, t: int) -> float:
+    """The schedule of kind ``kind`` with parameters ``a, b, c`` (:meth:`Schedule.params`) at
+    step ``t``: ``a``; ``a + (b − a)·min(t/c, 1)``; ``b + (a − b)·c^t``; NaN for another kind."""
+    if kind == CONSTANT:
+        return a
+    if kind == LINEAR:
+        frac = t / c
+        if frac > 1.0:
+            frac = 1.0
+        return a + (b - a) * frac
+    if kind == EXPONENTIAL:
+        return b + (a - b) * math.pow(c, float(t))  # a float exponent: libm pow
+    return np.nan
 
 
 @dataclass(frozen=True)
@@ -35,10 +53,12 @@ class Schedule:
     code: ClassVar[int] = -1
 
     def value(self, t: int) -> float:
-        raise NotImplementedError
+        """The value at step ``t`` (:func:`_sched`, the compiled formula)."""
+        a, b, c, _ = self.params()
+        return float(_sched(self.code, float(a), float(b), float(c), int(t)))
 
     def params(self) -> np.ndarray:
-        """``float64[4]`` parameters for the compiled evaluator."""
+        """``float64[4]`` parameters ``[a, b, c, 0]`` for the compiled evaluator."""
         raise NotImplementedError
 
     def bounds(self) -> tuple[float, float]:
@@ -76,9 +96,6 @@ class Constant(Schedule):
     def __post_init__(self) -> None:
         object.__setattr__(self, "v", check_range("v", self.v, where="Constant"))
 
-    def value(self, t: int) -> float:
-        return self.v
-
     def params(self) -> np.ndarray:
         return np.array([self.v, 0.0, 0.0, 0.0])
 
@@ -100,10 +117,6 @@ class Linear(Schedule):
         object.__setattr__(self, "start", check_range("start", self.start, where="Linear"))
         object.__setattr__(self, "end", check_range("end", self.end, where="Linear"))
         object.__setattr__(self, "duration", check_int("duration", self.duration, 1, where="Linear"))
-
-    def value(self, t: int) -> float:
-        frac = min(t / self.duration, 1.0)
-        return self.start + (self.end - self.start) * frac
 
     def params(self) -> np.ndarray:
         return np.array([self.start, self.end, float(self.duration), 0.0])
@@ -131,9 +144,6 @@ class Exponential(Schedule):
             check_range("decay", self.decay, 0.0, 1.0, low_inclusive=False, where="Exponential"),
         )
 
-    def value(self, t: int) -> float:
-        return self.end + (self.start - self.end) * math.pow(self.decay, t)
-
     def params(self) -> np.ndarray:
         return np.array([self.start, self.end, self.decay, 0.0])
 
@@ -159,8 +169,12 @@ def schedule_from_dict(data: dict[str, Any], where: str = "schedule") -> Schedul
 
 
 def as_schedule(value: float | Schedule, name: str, where: str) -> Schedule:
-    """A float becomes a :class:`Constant`; a schedule is returned as it is."""
+    """A float becomes a :class:`Constant`; a schedule is returned as it is (one of the kinds
+    :func:`_sched` evaluates: a subclass of its own has no compiled form and is refused)."""
     if isinstance(value, Schedule):
+        if value.code not in (CONSTANT, LINEAR, EXPONENTIAL) or type(value).value is not Schedule.value:
+            raise ConfigError(f"{where}: {name} schedule {value!r} has no compiled form (its own code or "
+                              f"value()); schedules are {', '.join(SCHEDULE_KINDS)}")
         return value
     if isinstance(value, dict):
         return schedule_from_dict(value, where)

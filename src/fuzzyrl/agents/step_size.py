@@ -8,21 +8,33 @@
 
 ``make_step_size`` accepts a float, a schedule (or a schedule table such as
 ``{kind = "linear", start = 0.5, end = 0.05, duration = 10000}``), ``"1/n"`` or a step-size
-object; a boolean is refused.
+object; a boolean is refused.  :func:`_step_size` (compiled) is the one formula: the TD
+updates of :mod:`fuzzyrl.agents.fast` and :meth:`value` both call it.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
-from fuzzyrl.agents.schedules import SCHEDULE_KINDS, Schedule, as_schedule, schedule_from_dict
+from fuzzyrl.agents.schedules import SCHEDULE_KINDS, Schedule, _sched, as_schedule, schedule_from_dict
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.validation import check_range
 
 SCHEDULED, VISIT_COUNT = 0, 1
+
+
+@njit(cache=True, inline="always")
+def _step_size(kind: float, a0: float, a1: float, a2: float, a3: float, t: int, n_sa: int) -> float:
+    """α at step ``t`` for the ``n_sa``-th update of the pair: ``1 / n_sa^a1`` when ``kind`` is
+    ``VISIT_COUNT``, else the schedule ``[a0 (its kind), a1, a2, a3]`` at ``t``."""
+    if kind == VISIT_COUNT:
+        return 1.0 / math.pow(n_sa, a1)
+    return _sched(int(a0), a1, a2, a3, t)
 
 
 @dataclass(frozen=True)
@@ -33,7 +45,8 @@ class ConstantStepSize:
     code = SCHEDULED
 
     def value(self, t: int, n_sa: int) -> float:
-        return self.schedule.value(t)
+        p = self.params()
+        return float(_step_size(float(SCHEDULED), p[0], p[1], p[2], p[3], int(t), int(n_sa)))
 
     def params(self) -> np.ndarray:
         return np.concatenate([[float(self.schedule.code)], self.schedule.params()])
@@ -55,7 +68,7 @@ class VisitCountStepSize:
         )
 
     def value(self, t: int, n_sa: int) -> float:
-        return 1.0 / (n_sa**self.power)
+        return float(_step_size(float(VISIT_COUNT), 0.0, self.power, 0.0, 0.0, int(t), int(n_sa)))
 
     def params(self) -> np.ndarray:
         return np.array([0.0, self.power, 0.0, 0.0, 0.0])

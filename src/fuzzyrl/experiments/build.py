@@ -11,7 +11,6 @@ worker.  The runner (:mod:`fuzzyrl.experiments.runner`) builds the same way for 
 
 from __future__ import annotations
 
-import inspect
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -90,10 +89,14 @@ def build_agent(cfg: ExperimentConfig, env: Any, seed: int) -> Any:
 
 
 def learn_options(agent: Any, cfg: ExperimentConfig) -> dict[str, Any]:
-    """``learn()``'s ``fast_path`` for learners that have a compiled loop (the tabular ones);
+    """``learn()``'s ``fast_path`` for learners that have a compiled world loop (declared in
+    :mod:`fuzzyrl.agents.loops`; fuzzy Q-learning's until it registers there);
     ``budget.fast_path = true/false`` with any other learner is a ConfigError."""
+    from fuzzyrl.agents import loops
+    from fuzzyrl.agents.interaction import CompiledLoopAgent
+
     value = cfg.budget["fast_path"]
-    if "fast_path" in inspect.signature(agent.learn).parameters:
+    if loops.has_world_loop(agent) or isinstance(agent, CompiledLoopAgent):
         return {"fast_path": None if value == "auto" else bool(value)}
     if value != "auto":
         raise ConfigError(
