@@ -20,11 +20,13 @@ fixed order, on every path (per-step Python, compiled, batched):
 
 ε and T are schedules over the agent's step counter (rising or falling temperature).
 
-The rules are written once, compiled (:func:`_choose_tie`, :func:`_probability`,
-:func:`_expected`); the compiled loops of :mod:`fuzzyrl.agents.fast` read their uniforms from
-blocks (``u[pa], u[pa + 1], …``), and a call from Python (:meth:`Exploration.select`, a
-learner's per-step path) draws them one ``rng.random()`` at a time, only as many as the rule
-reads (:func:`select_from`), so any :data:`~fuzzyrl.policies.RandomStream` (a Generator, a
+The rules are written once, compiled (:func:`_rule`, :func:`_probability`,
+:func:`_expected`), given the next uniforms of the stream; the compiled loops of
+:mod:`fuzzyrl.agents.fast` read them from blocks (``u[pa], u[pa + 1]``), a compiled loop over a
+Generator draws them as the rule reads them (:func:`_draw_choice`), and a call from Python
+(:meth:`Exploration.select`, a learner's per-step loop) draws them one ``rng.random()`` at a
+time, only as many as the rule reads (:func:`select_from`), so any
+:data:`~fuzzyrl.policies.RandomStream` (a Generator, a
 :class:`~fuzzyrl.agents.streams.ScriptedStream`) works.
 """
 
@@ -38,7 +40,6 @@ import numpy as np
 from numba import njit
 
 from fuzzyrl.agents.schedules import Schedule, as_schedule
-from fuzzyrl.agents.streams import _uniform
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.policies import RandomStream, greedy_action  # noqa: F401 - re-exported
 
@@ -109,19 +110,21 @@ def _boltzmann(q: Any, s: int, temp: float, u: float) -> int:
 
 
 @njit(cache=True, inline="always")
-def _choose_tie(q: Any, s: int, expl: int, param: float, u: Any, pa: int, tie: int) -> tuple[int, int]:
+def _rule(q: Any, s: int, expl: int, param: float, u0: float, u1: float, tie: int) -> tuple[int, int]:
     """The exploration policy ``expl`` (``param``: ε or T now; ``tie``: ``UNIFORM`` or
-    ``RANDOM_START``) at row ``s``, reading the uniforms ``u[pa], u[pa + 1], …`` (or drawing
-    from a Generator ``u``) in the module docstring's order; returns ``(action, next pa)``."""
+    ``RANDOM_START``) at row ``s`` given the next two uniforms ``u0, u1`` of the agent's
+    stream; returns ``(action, how many of them it read)`` (the module docstring's order)."""
     n_a = q.shape[1]
     if expl == BOLTZMANN:
-        return _boltzmann(q, s, param, _uniform(u, pa)), pa + 1
+        return _boltzmann(q, s, param, u0), 1
+    used = 0
     if expl == EPSILON_GREEDY:
-        if _uniform(u, pa) < param:
-            return _explore(_uniform(u, pa + 1), n_a), pa + 2
-        pa += 1
+        if u0 < param:
+            return _explore(u1, n_a), 2
+        used = 1
+        u0 = u1
     if tie == RANDOM_START:
-        return _random_start(q, s, _uniform(u, pa)), pa + 1
+        return _random_start(q, s, u0), used + 1
     a = 0
     best = q[s, 0]
     n_ties = 1
@@ -134,8 +137,16 @@ def _choose_tie(q: Any, s: int, expl: int, param: float, u: Any, pa: int, tie: i
         elif v == best:
             n_ties += 1
     if n_ties > 1:
-        return _tied(q, s, best, n_ties, _uniform(u, pa)), pa + 1
-    return a, pa
+        return _tied(q, s, best, n_ties, u0), used + 1
+    return a, used
+
+
+@njit(cache=True, inline="always")
+def _choose_tie(q: Any, s: int, expl: int, param: float, u: Any, pa: int, tie: int) -> tuple[int, int]:
+    """:func:`_rule` reading the uniforms ``u[pa], u[pa + 1]`` of a block (two must be
+    there); returns ``(action, next pa)``."""
+    a, used = _rule(q, s, expl, param, u[pa], u[pa + 1], tie)
+    return a, pa + used
 
 
 @njit(cache=True, inline="always")
@@ -145,8 +156,18 @@ def _choose(q: Any, s: int, expl: int, param: float, u: Any, pa: int) -> tuple[i
 
 
 @njit(cache=True)
+def _draw_choice(q: Any, s: int, expl: int, param: float, rng: Any, tie: int) -> int:
+    """:func:`_rule` drawing from the Generator ``rng`` only the uniforms it reads."""
+    u0 = rng.random()
+    a, used = _rule(q, s, expl, param, u0, np.nan, tie)
+    if used > 1:
+        a, used = _rule(q, s, expl, param, u0, rng.random(), tie)
+    return a
+
+
+@njit(cache=True)
 def _probe(q: Any, s: int, expl: int, param: float, u: Any, tie: int) -> tuple[int, int]:
-    return _choose_tie(q, s, expl, param, u, 0, tie)
+    return _rule(q, s, expl, param, u[0], u[1], tie)
 
 
 def select_from(q: np.ndarray, s: int, expl: int, param: float, tie: int, rng: RandomStream) -> int:

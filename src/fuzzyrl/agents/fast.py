@@ -28,6 +28,7 @@ from fuzzyrl.agents.exploration import (  # noqa: F401 - the compiled rules, re-
     _boltzmann,
     _choose,
     _choose_tie,
+    _draw_choice,
     _expected,
     _explore,
     _tied,
@@ -109,7 +110,7 @@ def _outcome_sa(cum: Any, s: int, a: int, n: int, u: float) -> int:
 def _select(q: Any, s: int, expl: int, ep: Any, t: int, rng: Any) -> int:
     """The exploration policy's action (uniform tie-break), drawing from the Generator ``rng``:
     :func:`~fuzzyrl.agents.exploration._choose` with the schedule ``ep`` at ``t``."""
-    return _choose(q, s, expl, _schedule(ep, t) if expl != GREEDY else 0.0, rng, 0)[0]
+    return _draw_choice(q, s, expl, _schedule(ep, t) if expl != GREEDY else 0.0, rng, UNIFORM)
 
 
 @njit(cache=True)
@@ -238,17 +239,18 @@ class _Cache:
         return item
 
 
-def tabular_kernel(algorithm: int, deterministic: bool) -> Any:
+def tabular_kernel(algorithm: int, deterministic: bool, tie: int = UNIFORM) -> Any:
     """The compiled learner-in-the-loop trainer for one algorithm (``Q_LEARNING``…) on a
-    deterministic world (one outcome per pair, one start state) or not.  These are
+    deterministic world (one outcome per pair, one start state) or not, and one tie-break
+    (``exploration.UNIFORM`` or ``RANDOM_START``, ``p[P_TIE]``).  These are
     compile-time constants of the loop, so the other configurations' branches are not in it
     (with them as arguments the loop ran about 30% slower; the exploration is one, at no
     measurable cost); each is compiled once per machine (Numba's disk cache) and loaded once
     per process.  See :func:`_make_kernel` for the arguments."""
-    return _KERNELS.get(int(algorithm), bool(deterministic))
+    return _KERNELS.get(int(algorithm), bool(deterministic), int(tie))
 
 
-def _make_kernel(alg: int, det: bool) -> Any:
+def _make_kernel(alg: int, det: bool, tie: int) -> Any:
     """Build the loop of :func:`tabular_kernel` (closure constants: Numba freezes them and
     caches one entry per configuration)."""
     sarsa = alg == SARSA
@@ -275,7 +277,6 @@ def _make_kernel(alg: int, det: bool) -> Any:
         ``max_episodes``), before that reset (``loop[ST_AT_END] = 1``): the caller resets
         through the env's wrappers."""
         prm = _unpack(p)
-        tie = int(prm[P_TIE])
         s = loop[ST_STATE]
         pending = loop[ST_PENDING]
         ep_len = loop[ST_EP_LEN]

@@ -268,7 +268,7 @@ def learn_world(agent: Any, n_steps: int, max_episodes: int, cb: BaseCallback | 
     p = agent._parameters()
     p[fast.P_RETURN] = ep_ret[0]
     det = bool(t.n_out.max() == 1 and t.init_states.size == 1)  # its generator only skips ahead
-    kernel = fast.tabular_kernel(agent.algorithm, det)
+    kernel = fast.tabular_kernel(agent.algorithm, det, agent.exploration.tie)
     env_u = UniformBlock(env_world.np_random, min(fast.BLOCK, fast.ENV_DRAWS * chunk))
     agent_u = UniformBlock(agent.rng, min(fast.BLOCK, fast.AGENT_DRAWS * chunk))
     upos = np.zeros(2, dtype=np.int64)

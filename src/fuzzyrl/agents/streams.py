@@ -21,23 +21,8 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
-from numba import types
-from numba.extending import overload
 
 from fuzzyrl.errors import ConfigError
-
-
-def _uniform(u: Any, pos: int) -> float:
-    """The uniform a compiled rule reads next: ``u[pos]`` of a block, or the next draw of a
-    Generator ``u`` (``pos`` then only counts the draws).  One rule serves both."""
-    return float(u[pos]) if isinstance(u, np.ndarray) else float(u.random())
-
-
-@overload(_uniform, inline="always")
-def _uniform_compiled(u, pos):  # type: ignore[no-untyped-def,unused-ignore]  # noqa: ANN001, ANN202 - numba matches the bare names
-    if isinstance(u, types.Array):
-        return lambda u, pos: u[pos]
-    return lambda u, pos: u.random()
 
 
 class ScriptedStream:
