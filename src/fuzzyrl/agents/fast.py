@@ -1,14 +1,20 @@
-"""The compiled learner-in-the-loop trainer for the built-in tabular worlds.
+"""The compiled TD arithmetic of the tabular learners, and their learner-in-the-loop trainer.
 
-:func:`tabular_kernel` gives the loop that steps a :class:`~fuzzyrl.envs.tabular.TransitionTables`
-world and a tabular TD learner (Q-learning, Sarsa, Expected Sarsa, R-learning) together, compiled
-by Numba for one configuration (algorithm, exploration, deterministic world or not).
-It draws random numbers from the same two generators, in the same order, as the per-step
-Python path (``TabularEnv.step`` / ``reset`` and :mod:`fuzzyrl.agents.exploration`), so for
-the same seed both paths give the same Q-table bit for bit (tested).
+One implementation: :func:`_learn` (the TD updates of Q-learning, Sarsa, Expected Sarsa and
+R-learning, with :func:`~fuzzyrl.agents.step_size._step_size` and the schedules of
+:func:`~fuzzyrl.agents.schedules._sched`) and the selection rules of
+:mod:`fuzzyrl.agents.exploration`.  Python calls them through :func:`update_step`,
+:func:`bootstrap_value`, :func:`apply_target` (``TabularAgent.update``), :func:`choose_step`
+and :func:`learn_step` (the step-compiled loop of :mod:`fuzzyrl.agents.loops`); the loop of
+:func:`tabular_kernel` calls the same pieces while stepping a
+:class:`~fuzzyrl.envs.tabular.TransitionTables` world (compiled per algorithm, determinism of
+the world and tie-break).  Uniforms come in the documented order from the env's and the
+agent's generators (blocks of doubles, :class:`~fuzzyrl.agents.streams.UniformBlock`), so a
+seed gives the same numbers on every loop.
 
 The loop also emulates Gymnasium's ``TimeLimit`` (``max_episode_steps``): truncation
-bootstraps from the next state and resets, exactly as ``learn()`` does on the generic path.
+bootstraps from the next state and resets, as the per-step loops do; it can stop at an
+episode's end and leave the reset to the env's wrappers (``stop_at``).
 """
 
 from __future__ import annotations
@@ -73,27 +79,6 @@ def _row_max(q: Any, s: int) -> float:
 def row_max(q: Any, s: int) -> float:
     """``max_a q[s, a]``."""
     return _row_max(q, s)
-
-
-# The decision pieces below take their uniforms as arguments, so the same arithmetic serves
-# the loops that call a Generator (Dyna) and the ones that read blocks of doubles.
-
-
-@njit(cache=True)
-def _argmax_ties(q: Any, s: int) -> tuple[int, float, int]:
-    """``(first argmax, max, number of tied maxima)`` of row ``s``."""
-    best = q[s, 0]
-    first = 0
-    n_ties = 1
-    for a in range(1, q.shape[1]):
-        v = q[s, a]
-        if v > best:
-            best = v
-            first = a
-            n_ties = 1
-        elif v == best:
-            n_ties += 1
-    return first, best, n_ties
 
 
 @njit(cache=True)
