@@ -469,3 +469,17 @@ def test_env_step_after_learn_truncates_at_the_right_step_and_no_private_attribu
     assert left[0] == left[1]
     assert left[0][0] == 37 - left[0][2] and left[0][1]
     assert Watched.writers == []
+
+
+def test_hyperparameters_changed_after_construction_reach_the_compiled_update():
+    """The packed parameters are cached between updates; a new γ, α or exploration is seen."""
+    agent = QLearning(n_states=2, n_actions=2, alpha=0.5, gamma=0.9, exploration=0.0, seed=0)
+    agent.q_table[1] = [1.0, 3.0]
+    assert agent.update(0, 1, 1.0, 1, terminated=False) == 1.0 + 0.9 * 3.0
+    agent.gamma = 0.5
+    agent.q_table[0, 1] = 0.0
+    assert agent.update(0, 1, 1.0, 1, terminated=False) == 1.0 + 0.5 * 3.0
+    agent.alpha = QLearning(n_states=2, n_actions=2, alpha=1.0).alpha
+    agent.q_table[0, 1] = 0.0
+    agent.update(0, 1, 1.0, 1, terminated=False)
+    assert agent.q_table[0, 1] == 1.0 + 0.5 * 3.0

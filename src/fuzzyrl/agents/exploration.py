@@ -170,11 +170,14 @@ def _probe(q: Any, s: int, expl: int, param: float, u: Any, tie: int) -> tuple[i
     return _rule(q, s, expl, param, u[0], u[1], tie)
 
 
+_NO_DRAWS = np.full(CHOICE_DRAWS, np.nan)
+
+
 def select_from(q: np.ndarray, s: int, expl: int, param: float, tie: int, rng: RandomStream) -> int:
     """:func:`_choose_tie` called from Python, drawing from ``rng`` one ``random()`` at a time and
     only the uniforms the rule reads: the rule is run on the draws so far (NaN beyond them)
     and, when it read past them, run again with one more draw (it has no side effects)."""
-    buf = np.full(CHOICE_DRAWS, np.nan)
+    buf = _NO_DRAWS.copy()
     n = 0
     while True:
         a, used = _probe(q, s, expl, param, buf, tie)

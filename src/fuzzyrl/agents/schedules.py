@@ -16,6 +16,7 @@ Kinds:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass
 from typing import Any, ClassVar
@@ -54,8 +55,12 @@ class Schedule:
 
     def value(self, t: int) -> float:
         """The value at step ``t`` (:func:`_sched`, the compiled formula)."""
+        return float(_sched(self.code, *self._abc, int(t)))
+
+    @functools.cached_property
+    def _abc(self) -> tuple[float, float, float]:
         a, b, c, _ = self.params()
-        return float(_sched(self.code, float(a), float(b), float(c), int(t)))
+        return float(a), float(b), float(c)
 
     def params(self) -> np.ndarray:
         """``float64[4]`` parameters ``[a, b, c, 0]`` for the compiled evaluator."""

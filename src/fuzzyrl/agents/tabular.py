@@ -236,13 +236,13 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, TabularState):
                                     self.gamma, self._rho_value(), self.exploration.tie)  # fmt: skip
 
     def _packed_now(self) -> np.ndarray:
-        """:meth:`_parameters`, kept while the hyperparameter objects stay the same (ρ refreshed)."""
+        """:meth:`_parameters`, kept while the hyperparameters stay equal (ρ refreshed)."""
         self._contiguous()
         key = (self.alpha, self.exploration, self.gamma, *self._rho_key())
-        if self._packed is None or len(key) != len(self._packed[0]) or any(
-                x is not y for x, y in zip(key, self._packed[0], strict=True)):  # fmt: skip
-            self._packed = key, self._parameters()
-        p = self._packed[1]
+        old = self._packed
+        if old is None or old[0] != key:
+            old = self._packed = key, self._parameters()
+        p = old[1]
         p[fast.P_RHO] = self._rho_value()
         return p
 
