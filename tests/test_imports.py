@@ -1,6 +1,6 @@
 """The package's seams, read from the source: no private name (``_x``) or private module is
-imported from another package, and the package has no import circle (imports
-inside functions count: a circle there is one refactoring away from an ImportError; those
+imported from another package (a package and its subpackages count as one), and the package
+has no import circle (imports inside functions count: a circle there is one refactoring away from an ImportError; those
 under ``if TYPE_CHECKING:`` do not run and are left out)."""
 
 from __future__ import annotations
@@ -73,8 +73,8 @@ def test_no_private_name_is_imported_across_packages() -> None:
         mine = _package(f)
         for module, names, line in _imports(f):
             theirs = _package_of(module)
-            if theirs == mine:
-                continue
+            if theirs == mine or mine.startswith(theirs + ".") or theirs.startswith(mine + "."):
+                continue  # a package and its subpackages (agents and agents.compiled) are one
             hidden = [p for p in module.split(".") if _private(p)] + [n for n in names if _private(n)]
             if hidden:
                 bad.append(f"{f.relative_to(SRC.parent)}:{line}: {module} {', '.join(hidden)}")

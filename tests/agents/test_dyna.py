@@ -166,7 +166,7 @@ def test_a_step_size_the_compiled_update_cannot_evaluate_is_refused() -> None:
         def value(self, t: int) -> float:
             return 0.5 ** (t + 1)
 
-    with pytest.raises(ConfigError, match="alpha=.*Halving.*not a step size the compiled update evaluates"):
+    with pytest.raises(ConfigError, match="alpha .*Halving.*has no compiled form"):
         DynaQ(BlockingMaze(), alpha=Halving(0.5, 0.1, 100), seed=0)
 
 
@@ -179,7 +179,9 @@ def test_a_subclass_that_overrides_the_update_runs_per_step_with_its_update() ->
             return super()._update_index(s, a, r, s2, terminated, next_action)
 
     agent = Counting(BlockingMaze(), seed=0)
-    assert "overrides _update_index" in agent._fast_refusal(agent._compiled_world(), None)
+    with pytest.raises(ConfigError, match="overrides _update_index"):
+        agent.learn(10, fast_path=True)
+    agent = Counting(BlockingMaze(), seed=0)
     agent.learn(300)
     assert Counting.calls == 300 and agent.visits.sum() == 300 * (1 + agent.n_planning)
 
@@ -206,8 +208,11 @@ def test_the_compiled_loop_split_into_small_calls_gives_the_same_numbers(monkeyp
 
 
 def test_compiled_path_is_taken_on_the_changing_mazes() -> None:
+    from fuzzyrl.agents import dyna
+    from fuzzyrl.training import loops
+
     agent = DynaQPlus(BlockingMaze(), seed=0)
-    assert agent._fast_refusal(agent._compiled_world(), None) is None
+    assert loops.pick(agent, None, None)[0].run is dyna._learn_world
 
 
 @pytest.mark.parametrize("cls", [DynaQ, DynaQPlus])
@@ -282,3 +287,42 @@ def test_the_compiled_functions_run_as_plain_python_with_the_same_numbers() -> N
     env = {**os.environ, "NUMBA_DISABLE_JIT": "1", "PYTHONPATH": path}
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_env_step_after_a_compiled_dyna_run_truncates_at_the_right_step_and_no_private_attribute_is_written():
+    """Behind a TimeLimit the compiled Dyna loop stops at an episode's end and leaves the reset
+    and the rest of the budget to the wrappers: the user's env.step() after learn() truncates
+    where it does after the per-step loop, and only Gymnasium writes its step count (before,
+    the Dyna loop wrote ``TimeLimit._elapsed_steps`` itself)."""
+    import sys
+
+    from gymnasium.wrappers import TimeLimit
+
+    class Watched(TimeLimit):
+        writers: list[str] = []
+
+        @property
+        def _elapsed_steps(self):
+            return self.__dict__["_n"]
+
+        @_elapsed_steps.setter
+        def _elapsed_steps(self, value):
+            caller = sys._getframe(1).f_code.co_filename
+            if "gymnasium" not in caller:
+                Watched.writers.append(caller)
+            self.__dict__["_n"] = value
+
+    left = []
+    for kw in ({"fast_path": True}, {"callback": lambda _locals: True}):
+        env = Watched(BlockingMaze(), 37)
+        agent = DynaQPlus(env, alpha=0.5, exploration=0.3, n_planning=5, seed=3).learn(1000, **kw)
+        steps = 0
+        while True:
+            steps += 1
+            _, _, term, trunc, _ = env.step(3)  # LEFT: never into the destination (the right column)
+            if term or trunc:
+                break
+        left.append((steps, trunc, agent._ep_len, agent.q_table.tobytes(), agent.model_next.tobytes()))
+    assert left[0] == left[1]
+    assert left[0][0] == 37 - left[0][2] and left[0][1]
+    assert Watched.writers == []

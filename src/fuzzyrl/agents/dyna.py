@@ -57,14 +57,15 @@ import numpy as np
 from fuzzyrl import validation as v
 from fuzzyrl.agents.compiled import dyna as dyna_fast
 from fuzzyrl.agents.compiled import tabular as fast
+from fuzzyrl.agents.exploration import UNIFORM
 from fuzzyrl.agents.q_learning import QLearning
 from fuzzyrl.agents.registry import register_agent
 from fuzzyrl.agents.schedules import Constant, Exponential, Linear
 from fuzzyrl.agents.step_size import ConstantStepSize, VisitCountStepSize
-from fuzzyrl.agents.tabular import _defined_in
 from fuzzyrl.envs.tabular import ChangingLayouts
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.persistence.loadcheck import Loaded, SavedArray
+from fuzzyrl.training import loops
 
 _MODEL_ARRAYS = {
     "model_next": np.int64, "model_reward": np.float64, "model_terminal": np.bool_,
@@ -84,6 +85,7 @@ class DynaQ(QLearning):
     """
 
     name = "dyna_q"
+    loop_family = "dyna"
     #: defaults of ``kappa`` and ``plan_untried`` (Dyna-Q+ overrides them)
     default_kappa: ClassVar[float] = 0.0
     default_plan_untried: ClassVar[bool] = False
@@ -144,7 +146,7 @@ class DynaQ(QLearning):
     def _update_index(self, s: int, a: int, r: float, s2: int, terminated: bool, next_action: int | None) -> float:
         """The real step's update, model entry and planning: the compiled functions of
         :mod:`fuzzyrl.agents.compiled.dyna` (the loop's own), called from Python."""
-        self._flat()  # the tables contiguous, of the compiled functions' types
+        self._contiguous()  # the tables contiguous, of the compiled functions' types
         arrays = (self.q_table, self.visits, self.model_next, self.model_reward, self.model_terminal,
                   self.last_tried, self.planning_pairs, self.model_counters)  # fmt: skip
         p, t, kappa = self._parameters(), self.num_timesteps, self.kappa
@@ -164,19 +166,15 @@ class DynaQ(QLearning):
         return np.array([self.rng.random() for _ in range(n)], dtype=np.float64)
 
     # ------------------------------------------------------------------ compiled path
-    def _compiled_world(self) -> Any:
-        return fast.compiled_world(self.env, own_dynamics=(ChangingLayouts,))
-
-    def _fast_refusal(self, world: Any, cb: Any) -> str | None:
-        if _defined_in(type(self), "_update_index") is not DynaQ:
-            return f"{type(self).__name__} overrides _update_index (the compiled loop makes DynaQ's updates)"
-        return super()._fast_refusal(world, cb)
-
-    def _learn_fast(self, n_steps: int, max_episodes: int, world: Any, limit: Any) -> None:
+    def _learn_fast(self, n_steps: int, max_episodes: int, world: Any, limit: Any) -> tuple[int, int, bool]:
+        """The compiled Dyna loop (:func:`fuzzyrl.agents.compiled.dyna.run_dyna`); returns the
+        real steps and episodes done and whether it stopped at an episode's end for the
+        wrappers' reset (behind a ``TimeLimit``, see :func:`_learn_world`)."""
         w = dyna_fast.world_arrays(world)
         changing = isinstance(world, ChangingLayouts)
         clock = np.array([world.layout, world.total_steps] if changing else [0, 0], dtype=np.int64)
-        loop, ep_ret, out_r, out_l, max_steps = self._fast_buffers(n_steps, max_episodes, limit)
+        loop, ep_ret, out_r, out_l, max_steps = loops.fast_buffers(self, n_steps, max_episodes, limit)
+        stop_at = -1 if limit is None else max(self.num_timesteps + n_steps - int(max_steps), 0)
         chunk = np.zeros(4, dtype=np.int64)
         expl_params, params = self.exploration.params(), self._parameters()
         done = False
@@ -190,13 +188,15 @@ class DynaQ(QLearning):
                 self.exploration.code, expl_params, params,
                 self.n_planning, self.kappa, self.plan_untried, max_steps,
                 loop, ep_ret, world.np_random, self.rng, out_r, out_l, max_episodes, chunk, dyna_fast.WORK_PER_CALL,
+                stop_at,
             )  # fmt: skip
         n_done = int(chunk[dyna_fast.CH_EPISODES])
         if changing:
             if int(clock[dyna_fast.CL_LAYOUT]) != world.layout:
                 world.set_layout(int(clock[dyna_fast.CL_LAYOUT]))
             world.total_steps = int(clock[dyna_fast.CL_TOTAL])
-        self._fast_done(n_done, loop, ep_ret, out_r, out_l, world, limit)
+        loops.fast_done(self, n_done, loop, ep_ret, out_r, out_l, world)
+        return int(chunk[dyna_fast.CH_STEPS]), n_done, bool(loop[fast.ST_AT_END])
 
     # ------------------------------------------------------------------ persistence
     def get_parameters(self) -> dict[str, Any]:
@@ -232,10 +232,43 @@ class DynaQ(QLearning):
             getattr(self, name)[...] = arrays[name]
 
 
+def _defined_in(cls: type, name: str) -> type:
+    """The class of ``cls``'s method resolution order whose body defines ``name``."""
+    return next(c for c in cls.__mro__ if name in c.__dict__)
+
+
+def _world_refusal(agent: Any, cb: Any, world: Any) -> str | None:
+    """Why the compiled Dyna world loop cannot run (``None``: it can)."""
+    if world is None:
+        return "the env is not a built-in tabular world (or is wrapped by a wrapper that changes its data)"
+    if _defined_in(type(agent), "_update_index") is not DynaQ:
+        return f"{type(agent).__name__} overrides _update_index (the compiled loop makes DynaQ's updates)"
+    if cb is not None:
+        return "callbacks run on the per-step loop"
+    if not isinstance(agent.rng, np.random.Generator):
+        return "the agent's random stream is scripted (verification mode runs per step)"
+    if agent.exploration.tie != UNIFORM:
+        return "the compiled Dyna loop breaks ties uniformly (tie_break='random_start' runs per step)"
+    return None
+
+
+def _learn_world(agent: Any, n_steps: int, max_episodes: int, cb: Any, world: Any) -> bool:
+    """The compiled loop; behind a ``TimeLimit`` it stops at an episode's end at most
+    ``max_episode_steps`` before the budget's end, and the reset and the rest run per step
+    through the wrappers (so ``env.step()`` after ``learn()`` truncates where it should)."""
+    steps, episodes, at_end = agent._learn_fast(n_steps, max_episodes, *world)
+    if not at_end:
+        return episodes != max_episodes
+    agent._reset_env()
+    if episodes == max_episodes or steps == n_steps:
+        return episodes != max_episodes
+    return loops.learn_generic(agent, n_steps - steps, max_episodes - episodes if max_episodes >= 0 else -1, None)
+
+
 def _compiled_update_refusal(agent: DynaQ) -> str | None:
     """Why the compiled update of :mod:`fuzzyrl.agents.compiled.dyna` cannot make ``agent``'s
     updates (``None``: it can): it is Q-learning's, with a built-in step size."""
-    if _defined_in(type(agent), "_bootstrap") is not QLearning:
+    if _defined_in(type(agent), "_bootstrap") is not _defined_in(QLearning, "_bootstrap"):
         return ("overrides _bootstrap, but Dyna's updates are its compiled Q-learning update "
                 "(max over the next actions); override _update_index to change the whole step")  # fmt: skip
     alpha = agent.alpha
@@ -256,6 +289,12 @@ def _check_model(chk: Loaded, arrays: dict[str, np.ndarray], n_s: int, n_a: int)
     listed = arrays["planning_pairs"][:n_pairs]
     if np.unique(listed).size != n_pairs or not np.array_equal(np.sort(listed), modelled):
         raise chk.fail(f"the planning list's {n_pairs} pairs are not the {modelled.size} pairs in the model")
+
+
+
+loops.register_loops("dyna", "tabular_world", loops.Loop(
+    _learn_world, _world_refusal, lambda env: fast.compiled_world(env, own_dynamics=(ChangingLayouts,))))
+loops.register_loops("dyna", "gymnasium", loops.Loop(loops.learn_generic, lambda agent, cb, world: None))
 
 
 @register_agent

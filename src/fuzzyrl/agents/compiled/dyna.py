@@ -27,6 +27,7 @@ from numba.extending import overload
 from fuzzyrl.agents.compiled.tabular import (
     P_GAMMA,
     Q_LEARNING,
+    ST_AT_END,
     ST_EP_LEN,
     ST_N_EP,
     ST_PENDING,
@@ -197,7 +198,7 @@ def run_dyna(
     expl: int, expl_params: Any, params: Any,
     n_planning: int, kappa: float, plan_untried: bool, max_episode_steps: int,
     loop: Any, ep_return: Any, env_rng: Any, agent_rng: Any, out_returns: Any, out_lengths: Any, max_episodes: int,
-    chunk: Any, work_limit: int,
+    chunk: Any, work_limit: int, stop_at: int,
 ) -> bool:  # fmt: skip
     """Run ``n_steps`` real steps (or until ``max_episodes`` episodes end; ``-1``: no limit),
     at most ``work_limit`` real steps and planning updates per call: call it again with the
@@ -225,6 +226,7 @@ def run_dyna(
     ret = ep_return[0]
     work = 0
     finished = False
+    at_end = loop[ST_AT_END] == 1
     while True:
         if left > 0:
             k = min(left, work_limit - work)
@@ -235,6 +237,9 @@ def run_dyna(
                 work += k
             if left > 0:
                 break
+        if at_end:  # the episode ended from step stop_at on: its reset is the caller's
+            finished = True
+            break
         if steps >= n_steps or n_done == max_episodes:
             finished = True
             break
@@ -264,9 +269,14 @@ def run_dyna(
             n_done += 1
             ret = 0.0
             ep_len = 0
-            s = init_states[lay, _draw_start(init_cum[lay], env_rng)]
+            if stop_at >= 0 and (t >= stop_at or n_done == max_episodes):
+                at_end = True
+                s = s2
+            else:
+                s = init_states[lay, _draw_start(init_cum[lay], env_rng)]
         else:
             s = s2
+    loop[ST_AT_END] = 1 if at_end else 0
     loop[ST_STATE] = s
     loop[ST_PENDING] = -1
     loop[ST_EP_LEN] = ep_len
