@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from gymnasium.wrappers import TimeLimit
 
 import fuzzyrl
 
@@ -183,3 +184,20 @@ def trained(name: str, folder: Path) -> tuple[type, Path]:
     _, kwargs, steps = LEARNERS[name]
     agent = cls(make_env(name), seed=3, **kwargs).learn(steps)
     return cls, agent.save(folder / f"{name}.zip")
+
+
+class WatchedTimeLimit(TimeLimit):
+    """A ``TimeLimit`` that records every writer of its step count other than Gymnasium."""
+
+    writers: list[str] = []
+
+    @property
+    def _elapsed_steps(self):
+        return self.__dict__["_n"]
+
+    @_elapsed_steps.setter
+    def _elapsed_steps(self, value):
+        caller = sys._getframe(1).f_code.co_filename
+        if "gymnasium" not in caller:
+            WatchedTimeLimit.writers.append(caller)
+        self.__dict__["_n"] = value

@@ -294,23 +294,7 @@ def test_env_step_after_a_compiled_dyna_run_truncates_at_the_right_step_and_no_p
     and the rest of the budget to the wrappers: the user's env.step() after learn() truncates
     where it does after the per-step loop, and only Gymnasium writes its step count (before,
     the Dyna loop wrote ``TimeLimit._elapsed_steps`` itself)."""
-    import sys
-
-    from gymnasium.wrappers import TimeLimit
-
-    class Watched(TimeLimit):
-        writers: list[str] = []
-
-        @property
-        def _elapsed_steps(self):
-            return self.__dict__["_n"]
-
-        @_elapsed_steps.setter
-        def _elapsed_steps(self, value):
-            caller = sys._getframe(1).f_code.co_filename
-            if "gymnasium" not in caller:
-                Watched.writers.append(caller)
-            self.__dict__["_n"] = value
+    from crafted import WatchedTimeLimit as Watched
 
     left = []
     for kw in ({"fast_path": True}, {"callback": lambda _locals: True}):

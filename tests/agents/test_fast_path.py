@@ -437,23 +437,7 @@ def test_env_step_after_learn_truncates_at_the_right_step_and_no_private_attribu
     """The compiled world loop behind a TimeLimit: the user's own env.step() after learn()
     truncates where the per-step loop's env does, and Gymnasium's private step count is only
     ever written by Gymnasium itself."""
-    import sys
-
-    from gymnasium.wrappers import TimeLimit
-
-    class Watched(TimeLimit):
-        writers: list[str] = []
-
-        @property
-        def _elapsed_steps(self):
-            return self.__dict__["_n"]
-
-        @_elapsed_steps.setter
-        def _elapsed_steps(self, value):
-            caller = sys._getframe(1).f_code.co_filename
-            if "gymnasium" not in caller:
-                Watched.writers.append(caller)
-            self.__dict__["_n"] = value
+    from crafted import WatchedTimeLimit as Watched
 
     left = []
     for kw in ({"fast_path": True}, {"callback": lambda _locals: True}):

@@ -11,7 +11,7 @@ import csv
 import io
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -21,25 +21,42 @@ from fuzzyrl.errors import NonFiniteError
 from fuzzyrl.persistence.savefile import atomic_write_bytes
 
 
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return _jsonable(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
+def _nonfinite_as_text(x: float) -> Any:
+    return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
+
+
+def _path_as_text(obj: Any) -> Any:
     if isinstance(obj, Path):
         return str(obj)
     return obj
 
 
-def jsonable(obj: Any) -> Any:
-    """``obj`` with NumPy values, paths and non-finite floats made JSON-ready."""
-    return _jsonable(obj)
+def jsonable(
+    obj: Any,
+    nonfinite: Callable[[float], Any] = _nonfinite_as_text,
+    other: Callable[[Any], Any] = _path_as_text,
+) -> Any:
+    """``obj`` as JSON data: mappings with string keys, lists for tuples and arrays, Python
+    numbers for NumPy scalars; a non-finite float becomes ``nonfinite(x)`` (by default
+    ``null``, ``"inf"`` or ``"-inf"``) and any other value ``other(value)`` (by default paths
+    become strings, the rest is kept)."""
+
+    def convert(o: Any) -> Any:
+        if isinstance(o, Mapping):
+            return {str(k): convert(v) for k, v in o.items()}
+        if isinstance(o, list | tuple):
+            return [convert(v) for v in o]
+        if isinstance(o, np.ndarray):
+            return convert(o.tolist())
+        if isinstance(o, np.generic):
+            return convert(o.item())
+        if isinstance(o, float) and not math.isfinite(o):
+            return nonfinite(o)
+        if o is None or isinstance(o, bool | int | float | str):
+            return o
+        return other(o)
+
+    return convert(obj)
 
 
 def _first_non_finite(obj: Any, where: str = "") -> tuple[str, float] | None:
@@ -73,7 +90,7 @@ def write_json(path: str | Path, obj: Any, non_finite: str = "refuse") -> Path:
         if bad is not None:
             raise NonFiniteError(f"{path}: {bad[0] or 'the value'} is {bad[1]}; "
                                  "JSON holds finite numbers only, nothing was written")
-    text = json.dumps(_jsonable(obj), indent=2, sort_keys=False, allow_nan=False)
+    text = json.dumps(jsonable(obj), indent=2, sort_keys=False, allow_nan=False)
     return atomic_write_bytes(path, (text + "\n").encode("utf-8"))
 
 

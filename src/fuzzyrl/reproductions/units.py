@@ -29,17 +29,15 @@ import functools
 import hashlib
 import importlib
 import json
-import math
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from fuzzyrl.errors import SaveFileError
 from fuzzyrl.persistence.savefile import atomic_write_bytes, parse_json, read_regular_file
+from fuzzyrl.persistence.store import jsonable
 
 #: bump when a unit file's layout or the encoding of results changes
 UNIT_FORMAT = 1
@@ -72,22 +70,14 @@ class UnitTask:
     run_id: str = ""
 
 
+def _refuse(obj: Any) -> Any:
+    raise TypeError(f"a unit's keywords and result must be JSON data; got a {type(obj).__name__}")
+
+
 def encode(obj: Any) -> Any:
     """``obj`` as JSON data: arrays and tuples as lists, NumPy scalars as Python numbers,
     non-finite floats as ``{"__float__": "inf"}`` (decoded back by :func:`decode`)."""
-    if isinstance(obj, Mapping):
-        return {str(k): encode(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [encode(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return encode(obj.tolist())
-    if isinstance(obj, np.generic):
-        return encode(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return {"__float__": repr(obj)}
-    if obj is None or isinstance(obj, bool | int | float | str):
-        return obj
-    raise TypeError(f"a unit's keywords and result must be JSON data; got a {type(obj).__name__}")
+    return jsonable(obj, nonfinite=lambda x: {"__float__": repr(x)}, other=_refuse)
 
 
 def decode(obj: Any) -> Any:
