@@ -268,7 +268,7 @@ def learn_world(agent: Any, n_steps: int, max_episodes: int, cb: BaseCallback | 
     p = agent._parameters()
     p[fast.P_RETURN] = ep_ret[0]
     det = bool(t.n_out.max() == 1 and t.init_states.size == 1)  # its generator only skips ahead
-    kernel = fast.tabular_kernel(agent.algorithm, det, agent.exploration.tie)
+    kernel = fast.tabular_kernel(agent.algorithm, det, agent.exploration.code, agent.exploration.tie)
     env_u = UniformBlock(env_world.np_random, min(fast.BLOCK, fast.ENV_DRAWS * chunk))
     agent_u = UniformBlock(agent.rng, min(fast.BLOCK, fast.AGENT_DRAWS * chunk))
     upos = np.zeros(2, dtype=np.int64)
@@ -278,7 +278,7 @@ def learn_world(agent: Any, n_steps: int, max_episodes: int, cb: BaseCallback | 
         t0 = int(loop[fast.ST_T])
         m = min(left, chunk)
         done = kernel(
-            agent.exploration.code, m, agent.q_table, agent.visits,
+            m, agent.q_table, agent.visits,
             t.n_out, t.next_state, t.cum_prob, t.reward, t.terminal, t.init_states, t.init_cum,
             p, max_steps, loop, env_u.draw(min(env_u.buf.size, fast.ENV_DRAWS * m), not det),
             agent_u.draw(min(agent_u.buf.size, fast.AGENT_DRAWS * m)),

@@ -224,29 +224,32 @@ class _Cache:
         return item
 
 
-def tabular_kernel(algorithm: int, deterministic: bool, tie: int = UNIFORM) -> Any:
+def tabular_kernel(algorithm: int, deterministic: bool, exploration: int, tie: int = UNIFORM) -> Any:
     """The compiled learner-in-the-loop trainer for one algorithm (``Q_LEARNING``…) on a
-    deterministic world (one outcome per pair, one start state) or not, and one tie-break
-    (``exploration.UNIFORM`` or ``RANDOM_START``, ``p[P_TIE]``).  These are
-    compile-time constants of the loop, so the other configurations' branches are not in it
-    (with them as arguments the loop ran about 30% slower; the exploration is one, at no
-    measurable cost); each is compiled once per machine (Numba's disk cache) and loaded once
-    per process.  See :func:`_make_kernel` for the arguments."""
-    return _KERNELS.get(int(algorithm), bool(deterministic), int(tie))
+    deterministic world (one outcome per pair, one start state) or not, one exploration
+    (``exploration.GREEDY``, ``EPSILON_GREEDY``, ``BOLTZMANN``) and one tie-break
+    (``exploration.UNIFORM`` or ``RANDOM_START``, ``p[P_TIE]``).  These are compile-time
+    constants of the loop, so the other configurations' branches are not in it: with them
+    as arguments the loop ran about 30% slower, and with the exploration as an argument the
+    call to the Boltzmann rule (which can raise) stays in every loop and keeps Numba from
+    pruning a reference count of the Q-table around each choice (about 15%).  Each is
+    compiled once per machine (Numba's disk cache) and loaded once per process.  See
+    :func:`_make_kernel` for the arguments."""
+    return _KERNELS.get(int(algorithm), bool(deterministic), int(exploration), int(tie))
 
 
-def _make_kernel(alg: int, det: bool, tie: int) -> Any:
+def _make_kernel(alg: int, det: bool, expl: int, tie: int) -> Any:
     """Build the loop of :func:`tabular_kernel` (closure constants: Numba freezes them and
     caches one entry per configuration)."""
     sarsa = alg == SARSA
 
     @njit(cache=True, nogil=True)
     def run(
-        expl: int, n_steps: int, q: Any, visits: Any, n_out: Any, next_state: Any, cum_prob: Any, reward: Any,
+        n_steps: int, q: Any, visits: Any, n_out: Any, next_state: Any, cum_prob: Any, reward: Any,
         terminal: Any, init_states: Any, init_cum: Any, p: Any, max_episode_steps: int, loop: Any,
         env_u: Any, agent_u: Any, upos: Any, out_returns: Any, out_lengths: Any, max_episodes: int, stop_at: int,
     ) -> int:  # fmt: skip
-        """Run ``n_steps`` steps with the exploration ``expl`` (its code), or until
+        """Run ``n_steps`` steps, or until
         ``max_episodes`` episodes end (``-1``: no limit), or until a block of uniforms runs
         low; returns how many episodes ended (their returns and lengths are written to
         ``out_returns``/``out_lengths`` from index 0).  ``p`` holds
