@@ -86,10 +86,10 @@ def total(w: np.ndarray) -> float:  # pragma: no cover - compiled
 @njit(cache=True, nogil=True, inline="always")
 def strengths(obs: Any, inputs: Any, lo: Any, hi: Any, I: Any, F: Any, x: Any, mu: Any,  # noqa: E741, N803
                stack: Any, raw: Any) -> None:  # pragma: no cover - compiled
-    for i in range(inputs.shape[0]):
-        x[i] = min(max(obs[inputs[i]], lo[i]), hi[i])
     """The raw firing strengths of every rule at the observation ``obs`` (its entries
     ``inputs``, clipped to the inputs' ranges) into ``raw``: the fuzzy engine's kernel."""
+    for i in range(inputs.shape[0]):
+        x[i] = min(max(obs[inputs[i]], lo[i]), hi[i])
     fire_strengths(x, I, F, mu, stack, raw)
 
 
