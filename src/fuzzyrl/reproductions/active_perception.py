@@ -26,6 +26,8 @@ compact space wins at 20,000 steps" holds by construction and is shown only as a
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from typing import Any
@@ -88,6 +90,19 @@ def learn_to_criterion(
 
 
 def full_state_tables(height: int = 5, width: int = 5) -> tuple[TransitionTables, np.ndarray]:
+    """:func:`build_full_state_tables`, built once per process and size (about 7 s of ``step``
+    calls for the 5 × 5 world, the same for every seed); each call gets its own copy."""
+    tables, dims = _full_state_tables(height, width)
+    fields = {f.name: getattr(tables, f.name).copy() for f in dataclasses.fields(tables)}
+    return TransitionTables(**fields), dims.copy()
+
+
+@functools.lru_cache(maxsize=2)
+def _full_state_tables(height: int, width: int) -> tuple[TransitionTables, np.ndarray]:
+    return build_full_state_tables(height, width)
+
+
+def build_full_state_tables(height: int = 5, width: int = 5) -> tuple[TransitionTables, np.ndarray]:
     """The AliasingWorld as transition tables over its complete state (the flat index of the
     MultiDiscrete observation), each outcome found by putting the env in the state and calling
     its ``step``.  The agent may stand on an object (it must, to grab it); codes with two
