@@ -240,8 +240,9 @@ def run(ctx: ReproContext) -> Findings:
     _, dims = full_state_tables()
     reachable = reachable_states(dims)
     internal = None
+    workers = ctx.budget(1, 2)  # without --executor/--workers: --full runs two seeds at a time
     for u in ctx.run_units([Unit(seed_unit, {"seed": s, "steps": steps}, ("results", "returns")) for s in seeds],
-                           "seeds"):
+                           "seeds", workers):
         for k in results:
             results[k].append(tuple(u["results"][k]))
             returns[k].append(u["returns"][k])
