@@ -95,3 +95,16 @@ def test_a_killed_and_resumed_run_shows_each_step_once(write_config, tmp_path: P
     got = _scalars(run)
     assert got == _scalars(ref / "t" / "seed-0")
     assert [s for s, _ in got["fuzzyrl/episodes"]] == list(range(1000, 20001, 1000))
+
+
+def test_event_files_sort_in_the_order_they_were_started(tmp_path: Path) -> None:
+    """TensorBoard reads a folder's event files in name order: two sessions started in the
+    same second must sort as started (their suffix is the clock in zero-padded nanoseconds)."""
+    names: list[str] = []
+    for _ in range(5):
+        before = set(tmp_path.iterdir())
+        EventWriter(tmp_path).close()
+        (new,) = set(tmp_path.iterdir()) - before
+        names.append(new.name)
+        assert len(new.name.rsplit(".", 1)[1]) == 20
+    assert sorted(names) == names

@@ -52,8 +52,11 @@ class EventWriter:
         self.clipped = 0
         # tensorboardX's synchronous writer (its SummaryWriter queues events in a thread, and
         # flush() does not wait for the queue: a run killed after a checkpoint lost its last
-        # rows); a suffix of its own, so two sessions started in one second get two files
-        self._w = EventsWriter(str(self.folder / "events"), f".{time.time_ns() % 10**9}")
+        # rows); a suffix of its own, so two sessions started in one second get two files: the
+        # clock in nanoseconds, zero-padded, so that TensorBoard, which reads a folder's files in
+        # name order, reads them in the order they were started (the sub-second part unpadded,
+        # .95000000 sorted after .120000000 and a later session's steps came first)
+        self._w = EventsWriter(str(self.folder / "events"), f".{time.time_ns():020d}")
         if start_step is not None:  # a resumed run: TensorBoard drops the old files' later steps
             self._w.write_event(Event(wall_time=time.time(), step=int(start_step),
                                       session_log=SessionLog(status=SessionLog.START)))  # fmt: skip
