@@ -124,14 +124,14 @@ def test_the_config_limit_and_the_load_limit_are_one_number():
 
 
 def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_config, tmp_path):
-    """2 real steps of 2·10⁷ planning updates each (seconds apiece here), a checkpoint after
+    """2 real steps of 10⁸ planning updates each (seconds apiece here), a checkpoint after
     each: SIGINT right after the first checkpoint stops the run at once (before, the compiled
     planning loop held the signal until the step's planning was done), and --resume finishes."""
     import json
     import signal
     import time
 
-    text = DYNA.format(n=2 * 10**7, budget="steps = 2\ncheckpoint_every = 1")
+    text = DYNA.format(n=10**8, budget="steps = 2\ncheckpoint_every = 1")
     path, out = write_config(text), tmp_path / "runs"
     args = [sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(path), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen([*args, "--quiet"], stderr=subprocess.PIPE, text=True, env=cli_env())
