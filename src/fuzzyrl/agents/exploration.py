@@ -155,11 +155,17 @@ def _choose(q: Any, s: int, expl: int, param: float, u: Any, pa: int) -> tuple[i
     return _choose_tie(q, s, expl, param, u, pa, UNIFORM)
 
 
+_UNREAD = 0.0
+"""What the rule is given for a uniform not drawn yet: a value in ``[0, 1)``, so every index
+the rule computes from it is in range (a NaN made ``floor(u · n)`` an out-of-range index);
+the result of such a call is never used, only its count of uniforms read."""
+
+
 @njit(cache=True)
 def _draw_choice(q: Any, s: int, expl: int, param: float, rng: Any, tie: int) -> int:
     """:func:`_rule` drawing from the Generator ``rng`` only the uniforms it reads."""
     u0 = rng.random()
-    a, used = _rule(q, s, expl, param, u0, np.nan, tie)
+    a, used = _rule(q, s, expl, param, u0, _UNREAD, tie)
     if used > 1:
         a, used = _rule(q, s, expl, param, u0, rng.random(), tie)
     return a
@@ -170,13 +176,14 @@ def _probe(q: Any, s: int, expl: int, param: float, u: Any, tie: int) -> tuple[i
     return _rule(q, s, expl, param, u[0], u[1], tie)
 
 
-_NO_DRAWS = np.full(CHOICE_DRAWS, np.nan)
+_NO_DRAWS = np.full(CHOICE_DRAWS, _UNREAD)
 
 
 def select_from(q: np.ndarray, s: int, expl: int, param: float, tie: int, rng: RandomStream) -> int:
     """:func:`_choose_tie` called from Python, drawing from ``rng`` one ``random()`` at a time and
-    only the uniforms the rule reads: the rule is run on the draws so far (NaN beyond them)
-    and, when it read past them, run again with one more draw (it has no side effects)."""
+    only the uniforms the rule reads: the rule is run on the draws so far (:data:`_UNREAD`
+    beyond them) and, when it read past them, run again with one more draw (it has no side
+    effects; whether it reads a uniform depends only on the ones before it)."""
     buf = _NO_DRAWS.copy()
     n = 0
     while True:
