@@ -163,7 +163,12 @@ the result of such a call is never used, only its count of uniforms read."""
 
 @njit(cache=True)
 def _draw_choice(q: Any, s: int, expl: int, param: float, rng: Any, tie: int) -> int:
-    """:func:`_rule` drawing from the Generator ``rng`` only the uniforms it reads."""
+    """:func:`_rule` drawing from the Generator ``rng`` only the uniforms it reads (greedy reads
+    none when one action is best; the exploring rules always read the first)."""
+    if expl == GREEDY:
+        a, used = _rule(q, s, expl, param, _UNREAD, _UNREAD, tie)
+        if used == 0:
+            return a
     u0 = rng.random()
     a, used = _rule(q, s, expl, param, u0, _UNREAD, tie)
     if used > 1:

@@ -62,6 +62,7 @@ from fuzzyrl.reproductions.base import (
     stack_curves,
 )
 from fuzzyrl.reproductions.intervals import Interval, fmt_ci, mean_ci
+from fuzzyrl.reproductions.kick_episodes import CompiledTraining, compiled_greedy_performance
 from fuzzyrl.reproductions.units import Unit
 from fuzzyrl.rewards import FuzzyReward, FuzzyRewardWrapper
 from fuzzyrl.training.callbacks import BaseCallback
@@ -167,15 +168,30 @@ class Run:
         return float(np.mean((self.greedy_success[1:] + self.greedy_success[:-1]) / 2))
 
 
-def train(config: str, seed: int, episodes: int) -> Run:
-    """Train one learner, evaluating its greedy policy every ``EVAL_EVERY`` episodes."""
+def train(config: str, seed: int, episodes: int, compiled: bool = True) -> Run:
+    """Train one learner, evaluating its greedy policy every ``EVAL_EVERY`` episodes:
+    ``agent.learn`` with a :class:`KickRecorder` and :func:`greedy_performance`, or
+    (``compiled``, the same numbers) their compiled loops in :mod:`fuzzyrl.reproductions.kick_episodes`."""
     agent, base = make_learner(config, seed)
-    rec = KickRecorder(base)
-    curve = [greedy_performance(agent.q_table, EVAL_REPEATS, EVAL_SEED)]
+    rec: KickRecorder | CompiledTraining
+    if compiled:
+        rec = CompiledTraining(agent, base)
+        greedy = compiled_greedy_performance
+    else:
+        rec = KickRecorder(base)
+        greedy = greedy_performance
+
+    def learn(n: int) -> None:
+        if isinstance(rec, CompiledTraining):
+            rec.learn(n)
+        else:
+            agent.learn(total_episodes=n, callback=rec)
+
+    curve = [greedy(agent.q_table, EVAL_REPEATS, EVAL_SEED)]
     for _ in range(episodes // EVAL_EVERY):
-        agent.learn(total_episodes=EVAL_EVERY, callback=rec)
-        curve.append(greedy_performance(agent.q_table, EVAL_REPEATS, EVAL_SEED))
-    return Run(np.array([c[1] for c in curve]), np.array([c[0] for c in curve]), rec)
+        learn(EVAL_EVERY)
+        curve.append(greedy(agent.q_table, EVAL_REPEATS, EVAL_SEED))
+    return Run(np.array([c[1] for c in curve]), np.array([c[0] for c in curve]), rec)  # type: ignore[arg-type]
 
 
 def train_unit(config: str, seed: int, episodes: int) -> dict[str, Any]:
@@ -210,10 +226,11 @@ def match_series(expert: ExpertKicker, seed: int, matches: int, practice: int, g
     agent, base = make_learner("rlearning_fuzzy", seed)
     agent.q_table[:] = expert.table(base.grid, EXPERT_MARGIN)
     rng = np.random.default_rng(20_000 + seed)
+    practise = CompiledTraining(agent, base)  # agent.learn(total_episodes=practice)'s numbers
     out = []
     for _ in range(matches):
         out.append(game.match(TablePolicy(agent.q_table), expert, rng).difference)
-        agent.learn(total_episodes=practice)
+        practise.learn(practice)
     return out
 
 

@@ -143,8 +143,10 @@ def source_files(module: str) -> tuple[Path, ...]:
     return tuple(sorted(files))
 
 
+@functools.cache
 def _source_digest(module: str) -> str:
-    """A digest of :func:`source_files`: an edit to any of them changes the keys of the units."""
+    """A digest of :func:`source_files`: an edit to any of them changes the keys of the units
+    (read once per process: a run's units are keyed by the code it started with)."""
     import fuzzyrl
 
     root = Path(fuzzyrl.__file__).resolve().parent

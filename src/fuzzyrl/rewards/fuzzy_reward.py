@@ -61,6 +61,8 @@ class FuzzyReward:
             output = system.output_names[0]
         check_choice("output", output, system.output_names, "FuzzyReward")
         self.output = output
+        #: the ``features`` given (a callable or a mapping input name -> observation index)
+        self.features = features
         if isinstance(features, Mapping):
             index = {str(k): check_int(f"features[{k!r}]", v, 0) for k, v in features.items()}
             missing = set(system.input_names) - set(index)

@@ -350,6 +350,16 @@ def choose_step(q: Any, p: Any, u: Any, upos: Any, expl: int, s: int, t: int) ->
     return a
 
 
+@njit(cache=True)
+def draw_choice(q: Any, p: Any, expl: int, s: int, t: int, rng: Any) -> int:
+    """The exploration policy's choice at ``s`` and step ``t`` (``p`` packed; ``expl``
+    :data:`~fuzzyrl.agents.exploration.GREEDY` for the greedy one), drawing from the
+    Generator ``rng`` only the uniforms the rule reads: the numbers of
+    :func:`~fuzzyrl.agents.exploration.select_from`, for compiled loops over a Python-built world."""
+    prm = _unpack(p)
+    return _draw_choice(q, s, expl, _param(expl, prm, t), rng, int(prm[P_TIE]))
+
+
 @njit(cache=True, nogil=True)
 def learn_step(q: Any, visits: Any, p: Any, u: Any, upos: Any, alg: int, expl: int, s: int, a: int, r: float,
                s2: int, term: bool, end: bool, t: int, next_action: bool) -> int:  # fmt: skip

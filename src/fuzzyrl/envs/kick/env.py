@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -11,8 +10,9 @@ from gymnasium import spaces
 
 from fuzzyrl import validation as v
 from fuzzyrl.envs.actions import discrete_action, need_reset
+from fuzzyrl.envs.kick import compiled as kc
 from fuzzyrl.envs.kick.grid import KickGrid
-from fuzzyrl.envs.kick.planner import final_kick, kick_cycle, kick_to_point
+from fuzzyrl.envs.kick.planner import final_kick, kick_to_point
 from fuzzyrl.envs.kick.server import RCSSSERVER_VERSION, ServerParams
 from fuzzyrl.envs.state_checks import checked, kick_schema
 from fuzzyrl.envs.window import WindowedEnv
@@ -22,6 +22,7 @@ __all__ = ["KickFeatures", "RoboCupKickEnv", "kick_features", "kick_outcome_feat
            "step_info"]
 
 STARTS = ("point", "ring")
+_NO_NOISE = np.zeros(4)
 
 
 def speed_and_direction(move: Any) -> tuple[Any, Any]:
@@ -189,21 +190,31 @@ class RoboCupKickEnv(WindowedEnv[Any, Any]):
         self.final_action = self.grid.n_points
         self.action_space = spaces.Discrete(self.grid.n_points + 1)
         self.observation_space = spaces.Discrete(self.grid.n_states)
+        self.task = kc.task_vector(self)
+        self._st = np.zeros(kc.ST_SIZE)
+        self._info_v = np.zeros(kc.INFO_SIZE)
         self.ball_pos = self.points[0].copy()
         self.ball_vel = np.zeros(2)
         self.kicks = 0
         self.done = False
-        self._info = self._make_info(self.ball_pos, np.zeros(2), False, True)
+        self._info: dict[str, Any] = {}
+        self._put(self.ball_pos, self.ball_vel)
 
     # ---------------------------------------------------------------- helpers
-    def _make_info(self, at: np.ndarray, move: np.ndarray, success: bool, kickable: bool) -> dict[str, Any]:
-        """:func:`step_info` of one step, in scalar arithmetic (the env's hot path)."""
-        mx, my, x, y = float(move[0]), float(move[1]), float(at[0]), float(at[1])
-        speed = math.hypot(mx, my)
-        direction = abs(math.degrees(math.atan2(my, mx))) if speed > 0.0 else 0.0
-        return {"distance": math.hypot(x, y), "angle": math.degrees(math.atan2(y, x)),
-                "speed_error": abs(self.params.ball_speed_max - speed), "direction_error": direction,
-                "ball_speed": speed, "kicks": int(self.kicks), "success": bool(success), "kickable": bool(kickable)}
+    def _put(self, pos: np.ndarray, vel: np.ndarray) -> None:
+        """The ball at ``pos`` with velocity ``vel``, no kicks yet (:func:`~fuzzyrl.envs.kick.compiled.place`)."""
+        kc.place(self.task, *self.grid.arrays, self._st, float(pos[0]), float(pos[1]), float(vel[0]),
+                 float(vel[1]), self._info_v)
+        self._take_state()
+
+    def _take_state(self) -> None:
+        """The attributes from the compiled state and information vectors."""
+        st = self._st
+        self.ball_pos = st[kc.PX:kc.PY + 1].copy()
+        self.ball_vel = st[kc.VX:kc.VY + 1].copy()
+        self.kicks = int(st[kc.KICKS])
+        self.done = bool(st[kc.DONE])
+        self._info = kc.info_dict(self._info_v)
 
     def _obs(self) -> int:
         if self.done:
@@ -231,16 +242,14 @@ class RoboCupKickEnv(WindowedEnv[Any, Any]):
             self.render_if_human()
             return self._obs(), dict(self._info)
         if self.start == "point":
-            self.ball_pos = self.points[int(self.np_random.integers(self.grid.n_points))].copy()
+            kc.reset_point(self.task, self.points, *self.grid.arrays, self._st, self._info_v, self.np_random)
+            self._take_state()
         else:
             u = self.np_random.random(2)
             lo, hi = self.params.min_distance, self.params.kickable_area
             r = np.sqrt(lo * lo + u[0] * (hi * hi - lo * lo))
             th = -np.pi + 2.0 * np.pi * u[1]
-            self.ball_pos = np.array([r * np.cos(th), r * np.sin(th)])
-        self.ball_vel = np.zeros(2)
-        self.kicks, self.done = 0, False
-        self._info = self._make_info(self.ball_pos, np.zeros(2), False, True)
+            self._put(np.array([r * np.cos(th), r * np.sin(th)]), np.zeros(2))
         self.render_if_human()
         return self._obs(), dict(self._info)
 
@@ -252,9 +261,7 @@ class RoboCupKickEnv(WindowedEnv[Any, Any]):
         if not self.params.min_distance <= float(np.hypot(*p)) <= self.params.kickable_area:
             raise ValueError(f"{where}: ball_pos={pos!r} is not in the kickable ring "
                              f"[{self.params.min_distance:g}, {self.params.kickable_area:g}] m from the player")
-        self.ball_pos, self.ball_vel = p.copy(), u.copy()
-        self.kicks, self.done = 0, False
-        self._info = self._make_info(self.ball_pos, np.zeros(2), False, True)
+        self._put(p, u)
 
     def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
         if not self._was_reset:
@@ -262,25 +269,14 @@ class RoboCupKickEnv(WindowedEnv[Any, Any]):
         a = discrete_action("RoboCupKickEnv", action, self.final_action + 1)
         if self.done:
             return self._obs(), 0.0, True, False, dict(self._info)
-        rng = self.np_random if self.noise else None
-        kick_from = self.ball_pos
-        final = a == self.final_action
-        target = self.points[0] if final else self.points[a]
-        self.ball_pos, self.ball_vel, move = kick_cycle(self._P, self.ball_pos, self.ball_vel, final, target, rng)
-        self.kicks += 1
-        if final:
-            self.done = True
-            info = self._make_info(kick_from, move, False, False)
-            info["success"] = bool(info["ball_speed"] >= self.success_speed * self.params.ball_speed_max
-                                   and info["direction_error"] <= self.success_angle)
-        else:
-            self.done = float(np.hypot(*self.ball_pos)) > self.params.kickable_area
-            info = self._make_info(self.ball_pos, move, False, not self.done)
-        self._info = info
-        truncated = not self.done and self.kicks >= self.max_kicks
-        reward = 1.0 if info["success"] else 0.0
+        st = self._st
+        st[kc.PX:kc.PY + 1], st[kc.VX:kc.VY + 1] = self.ball_pos, self.ball_vel
+        st[kc.KICKS], st[kc.DONE] = self.kicks, 0.0
+        u = self.np_random.random(4) if self.noise else _NO_NOISE
+        obs, reward, _, truncated = kc.step(self._P, self.task, self.points, *self.grid.arrays, st, a, u, self._info_v)
+        self._take_state()
         self.render_if_human()
-        return self._obs(), reward, self.done, truncated, dict(info)
+        return int(obs), float(reward), self.done, bool(truncated), dict(self._info)
 
     # ---------------------------------------------------------------- checkpoints
     def get_state(self) -> dict[str, Any]:

@@ -111,6 +111,11 @@ class KickGrid:
         object.__setattr__(self, "_vxe", np.array(self.vx_edges, dtype=np.float64))
         object.__setattr__(self, "_vye", np.array(self.vy_edges, dtype=np.float64))
 
+    @property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(g, vx_edges, vy_edges)`` as the compiled :func:`_state_1` reads them."""
+        return self._g, self._vxe, self._vye
+
     # ---------------------------------------------------------------- points
     @property
     def n_points(self) -> int:
