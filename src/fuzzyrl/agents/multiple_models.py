@@ -360,15 +360,22 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
             return self.blocks[self.working]
         return self.blocks[min(known, key=lambda i: (errs[i][0], i))]
 
-    def _backup(self, b: Block) -> np.ndarray:
-        """One Bellman backup of block ``b``'s empirical model from its current values (and,
-        with interpolation, of its interpolated pairs)."""
+    def _model(self, b: Block) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Block ``b``'s empirical model: the expected rewards, the transition probabilities and
+        which pairs are known (visited ``min_count`` times)."""
         n = b.counts.sum(axis=2)
         safe = np.maximum(n, 1)
+        return b.reward_sum / safe, b.counts / safe[:, :, None], n >= self.min_count
+
+    def _backup(self, b: Block, model: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """One Bellman backup of block ``b``'s empirical model (``model``: :meth:`_model` of it,
+        made here if not given) from its current values (and, with interpolation, of its
+        interpolated pairs)."""
+        exp_r, prob, known_pairs = self._model(b) if model is None else model
         r_opt = self.optimistic_reward if self.optimistic_reward is not None else self.max_reward
         opt = 0.0 if not np.isfinite(r_opt) else r_opt / (1.0 - self.gamma)
-        known = backup(b.reward_sum / safe, b.counts / safe[:, :, None], None, b.values, self.gamma)
-        q = np.where(n >= self.min_count, known, opt)
+        known = backup(exp_r, prob, None, b.values, self.gamma)
+        q = np.where(known_pairs, known, opt)
         if self.interpolates:
             use, q_interp = b.interpolated_backup(self.min_count, self.gamma)
             q = np.where(use, q_interp, q)
@@ -376,12 +383,14 @@ class MultipleModels(FiniteSpaces, InteractiveAgent, Persistent):
 
     def planned_q(self, block: Block | None = None) -> np.ndarray:
         """Q of ``block`` (the working model by default) after ``planning_sweeps``
-        warm-started value-iteration sweeps on its empirical model; the block keeps its values."""
+        warm-started value-iteration sweeps on its empirical model (made once: the sweeps do not
+        change it); the block keeps its values."""
         b = self._control_block() if block is None else block
-        q = self._backup(b)
+        model = self._model(b)
+        q = self._backup(b, model)
         for _ in range(self.planning_sweeps - 1):
             b.values = q.max(axis=1)
-            q = self._backup(b)
+            q = self._backup(b, model)
         b.values = q.max(axis=1)
         return q
 

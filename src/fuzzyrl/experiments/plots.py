@@ -186,6 +186,11 @@ def plot_metric_runs(
     return plot_xy_curves(curves, path, **kwargs)
 
 
+#: the most points of a curve a figure draws (about three per pixel of its width): longer
+#: curves are drawn at evenly spaced points, after smoothing, mean and band at those points
+DRAWN_POINTS = 2000
+
+
 def _draw(
     xy: Mapping[str, tuple[np.ndarray, np.ndarray]],
     path: str | Path,
@@ -211,6 +216,10 @@ def _draw(
         if runs.size == 0:
             continue
         data = smooth_curves(np.atleast_2d(runs), smooth, smooth_kind)
+        xs = np.asarray(xs)[: data.shape[1]]
+        if data.shape[1] > DRAWN_POINTS:  # the figure's points: evenly spaced columns, the last kept
+            keep = np.unique(np.linspace(0, data.shape[1] - 1, DRAWN_POINTS).round().astype(np.int64))
+            data, xs = data[:, keep], xs[keep]
         mean, lo, hi = mean_and_band(data, ci=ci)
         ax.plot(xs[: mean.size], mean, label=f"{label} (n={data.shape[0]})", lw=1.4)
         if data.shape[0] > 1:

@@ -42,11 +42,22 @@ def jsonable(
     become strings, the rest is kept)."""
 
     def convert(o: Any) -> Any:
+        t = type(o)  # the common exact types first: an ABC check costs more than a list's item
+        if t is float:
+            return o if math.isfinite(o) else nonfinite(o)
+        if t is int or t is str or t is bool or o is None:
+            return o
+        if t is list or t is tuple:
+            return [convert(v) for v in o]
+        if t is dict:
+            return {str(k): convert(v) for k, v in o.items()}
         if isinstance(o, Mapping):
             return {str(k): convert(v) for k, v in o.items()}
         if isinstance(o, list | tuple):
             return [convert(v) for v in o]
         if isinstance(o, np.ndarray):
+            if o.dtype.kind in "biu" or (o.dtype.kind == "f" and bool(np.isfinite(o).all())):
+                return o.tolist()  # Python numbers already, none of them needing a look
             return convert(o.tolist())
         if isinstance(o, np.generic):
             return convert(o.item())

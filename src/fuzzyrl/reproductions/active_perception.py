@@ -161,8 +161,10 @@ def greedy(agent: Any, view: FixedPerception | None = None) -> Callable[[Any], i
 def greedy_full_state(agent: QLearning, dims: np.ndarray) -> Callable[[Any], int]:
     """The complete-state learner's greedy policy on world observations."""
 
-    def policy(obs: Any) -> int:
-        return int(np.argmax(agent.q_table[int(np.ravel_multi_index(tuple(np.asarray(obs)), dims))]))
+    strides = np.array([int(np.prod(dims[i + 1:])) for i in range(len(dims))], dtype=np.int64)  # C order
+
+    def policy(obs: Any) -> int:  # np.ravel_multi_index's index, then the row's first maximum
+        return int(agent.q_table[int(np.asarray(obs, dtype=np.int64) @ strides)].argmax())
 
     return policy
 

@@ -86,8 +86,8 @@ def decode(obj: Any) -> Any:
         if obj.keys() == {"__float__"} and obj["__float__"] in ("inf", "-inf", "nan"):
             return float(obj["__float__"])
         return {k: decode(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [decode(v) for v in obj]
+    if isinstance(obj, list):  # numbers and strings are themselves: only containers need a call
+        return [decode(v) if type(v) is dict or type(v) is list else v for v in obj]
     return obj
 
 
