@@ -28,10 +28,17 @@ def test_pool_gives_the_numbers_of_a_run_in_this_process(tmp_path: Path) -> None
     assert _without_times(written) == _without_times(alone[1])
 
 
-def test_longest_first_uses_the_last_run_times(tmp_path: Path) -> None:
-    for name, seconds in (("a", 3.0), ("b", 30.0)):
+def test_longest_first_uses_the_last_run_times_else_the_declared_ones(tmp_path: Path) -> None:
+    from fuzzyrl.reproductions import REPRODUCTIONS
+
+    for name, seconds in (("cliff", 3.0), ("maze", 300.0)):
         (tmp_path / name).mkdir()
         (tmp_path / name / "results.json").write_text(json.dumps({"reproduction": {"elapsed_seconds": seconds}}))
-    (tmp_path / "c").mkdir()
-    (tmp_path / "c" / "results.json").write_text("{ damaged")
-    assert _longest_first(["a", "b", "c", "d"], tmp_path) == ["c", "d", "b", "a"]
+    (tmp_path / "kick").mkdir()
+    (tmp_path / "kick" / "results.json").write_text("{ damaged")
+    names = ["cliff", "maze", "kick", "soccer", "verification"]
+    declared = {n: REPRODUCTIONS[n].quick_seconds for n in ("kick", "soccer", "verification")}
+    assert declared["soccer"] > declared["kick"] > declared["verification"] > 3.0
+    assert _longest_first(names, tmp_path) == ["maze", "soccer", "kick", "verification", "cliff"]
+    # full budgets: what never ran (or cannot be read) first, in the order given, then the runs
+    assert _longest_first(names, tmp_path, full=True) == ["kick", "soccer", "verification", "maze", "cliff"]

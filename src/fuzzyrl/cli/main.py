@@ -67,18 +67,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
-def _longest_first(names: list[str], out: Path) -> list[str]:
-    """``names`` ordered for a pool: by the time each took in the last run written under
-    ``out`` (its ``results.json``), longest first; reproductions never run there come first in
-    their registry order, since their time is unknown."""
+def _longest_first(names: list[str], out: Path, full: bool = False) -> list[str]:
+    """``names`` ordered for a pool, longest first: by the time each took in the last run
+    written under ``out`` (its ``results.json``), else (never run there) by its declared
+    ``quick_seconds`` (with ``full``: first, since the full budgets' times are not declared)."""
     import json
+
+    from fuzzyrl.reproductions import REPRODUCTIONS
 
     def last_seconds(name: str) -> float:
         try:
             meta = json.loads((out / name / "results.json").read_text(encoding="utf-8"))["reproduction"]
             return float(meta["elapsed_seconds"])
         except (OSError, ValueError, KeyError, TypeError):
-            return float("inf")
+            return float("inf") if full else REPRODUCTIONS[name].quick_seconds
 
     return sorted(names, key=lambda n: -last_seconds(n))
 
@@ -96,7 +98,7 @@ def _reproduce_in_pool(names: list[str], workers: int, args: argparse.Namespace)
     ctx = multiprocessing.get_context("spawn")  # no inherited Numba threads or locks
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         futures = {pool.submit(run_reproduction, n, args.out, args.full, True, getattr(args, "resume", False)): n
-                   for n in _longest_first(names, Path(args.out))}  # fmt: skip
+                   for n in _longest_first(names, Path(args.out), args.full)}  # fmt: skip
         for fut in as_completed(futures):
             res = done[futures[fut]] = fut.result()
             if not args.quiet:

@@ -229,6 +229,7 @@ def seed_unit(seed: int, steps: int) -> dict[str, Any]:
     "Active perception vs a fixed sensor on a world with perceptual aliasing (RL survey §5)",
     "rl_survey",
     "RL survey §5, Fig. 6; Whitehead & Ballard 1991 (Lion algorithm)",
+    quick_seconds=53,
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(5, 20)

@@ -115,6 +115,7 @@ def bandit_unit(world: str, label: str, seed: int) -> dict[str, Any]:
     "Learning automata and Interval Estimation on Bernoulli bandits",
     "rl_survey",
     "Survey §4.1; Narendra & Thathachar 1989; Kaelbling 1993 (Interval Estimation)",
+    quick_seconds=35,
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(40, 200)

@@ -189,20 +189,23 @@ class Reproduction:
     study: str
     reference: str
     run: Callable[[ReproContext], Findings]
+    #: about how long the quick budget takes (seconds, one core of a small machine): orders a
+    #: pool of reproductions longest first when no earlier run says how long each took
+    quick_seconds: float = 10.0
 
 
 REPRODUCTIONS: dict[str, Reproduction] = {}
 
 
 def reproduction(
-    name: str, title: str, study: str, reference: str
+    name: str, title: str, study: str, reference: str, quick_seconds: float = 10.0
 ) -> Callable[[Callable[[ReproContext], Findings]], Callable[[ReproContext], Findings]]:
     """Register ``run(ctx) -> Findings`` under ``name``; ``study`` is the key of the study it
-    reproduces (an unknown key is refused)."""
+    reproduces (an unknown key is refused); ``quick_seconds`` see :class:`Reproduction`."""
     get_study(study)
 
     def deco(fn: Callable[[ReproContext], Findings]) -> Callable[[ReproContext], Findings]:
-        REPRODUCTIONS[name] = Reproduction(name, title, study, reference, fn)
+        REPRODUCTIONS[name] = Reproduction(name, title, study, reference, fn, float(quick_seconds))
         return fn
 
     return deco

@@ -247,6 +247,7 @@ def _changing(ctx: ReproContext, seeds: list[int], metrics: dict[str, Any]) -> d
     "Dyna-Q and Dyna-Q+: planning, and mazes that change (Sutton 1990)",
     "rl_survey",
     "Survey §4.3; Sutton 1990; Sutton & Barto 1998 Figs. 9.5–9.7 / 2018 Figs. 8.2, 8.4, 8.5",
+    quick_seconds=28,
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(30, 100)

@@ -153,6 +153,7 @@ def probe_unit(steps: int) -> dict[str, Any]:
     "Poole's GridWorld: Q-learning reaches the optimal policy after about 10⁷ steps",
     "costello2007",
     "Costello 2007 §3.3, Figs. 7–8; Poole's GridWorld applet; Zhai et al. 2009 (R-learning)",
+    quick_seconds=17,
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(4, 10)

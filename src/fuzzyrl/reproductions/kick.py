@@ -258,6 +258,7 @@ def reward_optima() -> dict[str, Any]:
     "RoboCup 2D kick: R-learning with a fuzzy reward vs Q-learning (Zhai et al. 2009)",
     "zhai2009",
     "Zhai, Chen, Li, Guo, IMECS 2009, §III–IV, Figs. 3–5",
+    quick_seconds=16,
 )
 def run(ctx: ReproContext) -> Findings:
     episodes = ctx.budget(1500, 10000)

@@ -54,6 +54,7 @@ def larc_unit(label: str, seed: int, trials: int) -> dict[str, Any]:
     "LARC on an associative task, against non-associative automata",
     "rl_survey",
     "Survey §4.2; Sutton 1984 (linear-associator reinforcement comparison)",
+    quick_seconds=17,
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(30, 100)

@@ -113,6 +113,7 @@ def transient_errors(errors: np.ndarray, n_behaviours: int) -> tuple[float, floa
     "Multiple non-parametric models on a switching plant (RL survey §4.4)",
     "rl_survey",
     "RL survey §4.4, Fig. 5 (restructurable control with a database of models)",
+    quick_seconds=31,
 )
 def run(ctx: ReproContext) -> Findings:
     n_runs = ctx.budget(5, 20)

@@ -128,6 +128,7 @@ def _fmt(ci: Interval) -> str:
     "Robot goal seeking: fuzzy Q-learning vs tabular Q-learning (Figs. 4-5)",
     "cherroun2012",
     "Cherroun & Boumehraz 2012, §III.A, Table II, Figs. 3-5",
+    quick_seconds=12,
 )
 def run(ctx: ReproContext) -> Findings:
     seeds = seeds_for(ctx.budget(30, 30))

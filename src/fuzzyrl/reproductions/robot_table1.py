@@ -328,6 +328,7 @@ def _fmt(ci: Interval) -> str:
     "Robot goal seeking with tabular Q-learning: episodes to learn (Table I)",
     "cherroun2012",
     "Cherroun & Boumehraz 2012, §II.B, eq. 7, Table I, Figs. 1-2",
+    quick_seconds=16,
 )
 def run(ctx: ReproContext) -> Findings:
     seeds = seeds_for(ctx.budget(20, 30))

@@ -358,6 +358,7 @@ def _eval_job(sem: str, name: str, seed: int, goals: int, table: list[int], eps:
     "Simple Soccer: an RL player against Buckland's scripted team (conceded-to-scored ratios)",
     "costello2007",
     "Costello 2007 §4.2.5–4.2.6, Figs. 11–12, Tables 1–2; Buckland 2005 ch. 4",
+    quick_seconds=124,
 )
 def run(ctx: ReproContext) -> Findings:
     seeds = seeds_for(ctx.budget(3, 10))
