@@ -94,6 +94,10 @@ def align_runs(
     return grid, np.vstack([np.interp(grid, x, y) for x, y in keep])
 
 
+#: points per block of the bootstrap in :func:`mean_and_band` (its resamples of a block stay in cache)
+BAND_COLUMNS = 64
+
+
 def mean_and_band(
     runs: np.ndarray, ci: float = 0.95, n_boot: int = 1000, seed: int = 0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -107,9 +111,11 @@ def mean_and_band(
         return mean, mean.copy(), mean.copy()
     rng = np.random.default_rng(seed)
     idx = rng.integers(0, n, size=(n_boot, n))
-    boots = data[idx].mean(axis=1)
-    lo = np.percentile(boots, 100 * (1 - ci) / 2, axis=0)
-    hi = np.percentile(boots, 100 * (1 + ci) / 2, axis=0)
+    lo, hi = np.empty(data.shape[1]), np.empty(data.shape[1])
+    for c in range(0, data.shape[1], BAND_COLUMNS):  # the points are independent: a few at a time
+        boots = data[:, c:c + BAND_COLUMNS][idx].mean(axis=1)
+        lo[c:c + BAND_COLUMNS], hi[c:c + BAND_COLUMNS] = np.percentile(
+            boots, [100 * (1 - ci) / 2, 100 * (1 + ci) / 2], axis=0)
     return mean, lo, hi
 
 
