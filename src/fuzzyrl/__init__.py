@@ -10,7 +10,11 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from fuzzyrl.errors import ConfigError, FuzzyRLError, SaveFileError
+from fuzzyrl.compiled_cache import drop_stale_cache
+
+drop_stale_cache()  # before any kernel loads: a cache compiled from other sources is dropped
+
+from fuzzyrl.errors import ConfigError, FuzzyRLError, SaveFileError  # noqa: E402
 
 try:
     __version__ = version("fuzzyrl")

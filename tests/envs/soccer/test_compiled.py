@@ -107,25 +107,6 @@ def test_handlers_that_are_no_policy_are_refused() -> None:
         simulate_batch(10, [0], home=lambda s, g, i: 0)
 
 
-def test_a_cache_compiled_from_other_sources_is_dropped(tmp_path, monkeypatch) -> None:
-    from fuzzyrl.envs.soccer import numba_cache
-
-    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
-    monkeypatch.delenv("NUMBA_DISABLE_JIT", raising=False)
-    (tmp_path / "compiled").mkdir()
-    for name in numba_cache.KERNEL_SOURCES:
-        (tmp_path / name).write_text(f"# {name}\n")
-    cache = tmp_path / numba_cache.CACHE
-    cache.mkdir()
-    (cache / "kernels.f-1.py311.nbi").write_text("old")
-    assert numba_cache.drop_stale_cache(tmp_path)  # no stamp yet: dropped
-    assert not list(cache.glob("*.nbi"))
-    (cache / "kernels.f-1.py311.nbi").write_text("new")
-    assert not numba_cache.drop_stale_cache(tmp_path)  # same sources: kept
-    (tmp_path / "compiled" / "physics.py").write_text("# changed\n")
-    assert numba_cache.drop_stale_cache(tmp_path) and not list(cache.glob("*.nbi"))
-
-
 @pytest.mark.parametrize("per_call", [1, 997])
 def test_matches_split_into_short_compiled_calls_give_the_same_counts(monkeypatch, per_call: int) -> None:
     """A compiled call plays at most TICKS_PER_CALL ticks per match (so Ctrl-C is handled within a

@@ -13,12 +13,7 @@ import numpy as np
 from numba import njit
 
 from fuzzyrl.envs.soccer.geometry import Pitch
-from fuzzyrl.envs.soccer.numba_cache import drop_stale_cache
 from fuzzyrl.envs.soccer.params import SoccerParams
-
-# every module of this package with compiled kernels imports this one first (directly or through
-# kernels.py): a cache compiled from other sources goes before any of them loads
-drop_stale_cache()
 
 SEEK, ARRIVE, PURSUIT, INTERPOSE = 1, 2, 4, 8
 DECEL_FAST, DECEL_NORMAL = 1.0, 2.0
