@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from fuzzyrl.agents import IntervalEstimation, LinearRewardInaction, LinearRewardPenalty, QLearning
+from fuzzyrl.agents.compiled.automata import automata_batch
 from fuzzyrl.envs.bandits import BernoulliBandit
 from fuzzyrl.experiments.plots import plot_curves
 from fuzzyrl.reproductions import verdicts
@@ -99,14 +100,22 @@ def _window(a: np.ndarray, first: bool) -> float:
     return float(a[:, :n].mean() if first else a[:, -n:].mean())
 
 
-def bandit_unit(world: str, label: str, seed: int) -> dict[str, Any]:
+def bandit_unit(world: str, label: str, seed: int, compiled: bool = True) -> dict[str, Any]:
     """One learner on one bandit of :data:`WORLDS` (a reproduction unit): per pull, whether it
-    chose an optimal arm, its reward, whether the arm was off the empirical best; its final p."""
+    chose an optimal arm, its reward, whether the arm was off the empirical best; its final p.
+    The automata run in :func:`~fuzzyrl.agents.compiled.automata.automata_batch` (``compiled``:
+    the numbers of ``learn()`` per step, the bandits being stationary), the others per step."""
     probs, steps = WORLDS[world]
+    if compiled and label in ("l_rp", "l_ri"):
+        b = B_RP if label == "l_rp" else 0.0
+        runs = automata_batch(probs, [seed], steps, a=A_RP if label == "l_rp" else A_RI, b=b)
+        acts, r = runs.actions[0], runs.rewards[0]
+        h = (acts == BernoulliBandit(probs).best_arm).astype(np.float64)
+        return {"hits": h, "rewards": r, "off": off_empirical_best(acts, r, len(probs)), "p": runs.p[0].copy()}
     agent = make_learner(label, BernoulliBandit(probs), seed)
-    acts: list[int] = []
-    h, r = record(agent, steps, lambda info: info["best_arm"], acts)
-    return {"hits": h, "rewards": r, "off": off_empirical_best(np.asarray(acts), r, len(probs)),
+    actions: list[int] = []
+    h, r = record(agent, steps, lambda info: info["best_arm"], actions)
+    return {"hits": h, "rewards": r, "off": off_empirical_best(np.asarray(actions), r, len(probs)),
             "p": agent.p.copy() if hasattr(agent, "p") else None}  # fmt: skip
 
 
