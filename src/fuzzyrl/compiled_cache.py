@@ -20,31 +20,14 @@ from __future__ import annotations
 
 import hashlib
 import os
-import re
 from pathlib import Path
+
+from fuzzyrl.sources import imported_modules, module_file, python_files
 
 __all__ = ["drop_stale_cache", "kernel_sources", "sources_hash"]
 
 HERE = Path(__file__).parent
 STAMP = Path("__pycache__") / "numba_sources.sha256"
-_IMPORT = re.compile(r"^\s*(?:from\s+(fuzzyrl[\w.]*)\s+import\s+(\([^)]*\)|[^\n]+)|import\s+(fuzzyrl[\w.]*))", re.M)
-
-
-def _module_file(root: Path, module: str) -> Path | None:
-    base = root.parent.joinpath(*module.split("."))
-    for f in (base.with_suffix(".py"), base / "__init__.py"):
-        if f.is_file():
-            return f
-    return None
-
-
-def _python_files(root: Path) -> list[Path]:
-    """The package's ``.py`` files (not descending into caches)."""
-    files = []
-    for folder, dirs, names in os.walk(root):
-        dirs[:] = [d for d in dirs if d != "__pycache__" and not d.startswith(".")]
-        files += [Path(folder, n) for n in names if n.endswith(".py")]
-    return files
 
 
 def _cache_folders(root: Path) -> list[Path]:
@@ -58,20 +41,13 @@ def _cache_folders(root: Path) -> list[Path]:
 
 def kernel_sources(root: Path = HERE) -> list[Path]:
     """The package's modules that mention Numba, and the ``fuzzyrl`` modules they import
-    (``from fuzzyrl.x import y`` counts ``fuzzyrl.x`` and, if it is one, the module ``fuzzyrl.x.y``), sorted."""
+    (:func:`fuzzyrl.sources.imported_modules`), sorted."""
     out: set[Path] = set()
-    for f in _python_files(root):
+    for f in python_files(root):
         text = f.read_text(encoding="utf-8")
-        if "numba" not in text:
-            continue
-        out.add(f)
-        for m in _IMPORT.finditer(text):
-            module = m.group(1) or m.group(3)
-            names = re.sub(r"#[^\n]*", "", m.group(2) or "").strip("() \n")
-            for mod in [module, *(f"{module}.{n.split(' as ')[0].strip()}" for n in names.split(",") if n.strip())]:
-                path = _module_file(root, mod)
-                if path is not None:
-                    out.add(path)
+        if "numba" in text:
+            out.add(f)
+            out |= {p for p in (module_file(m, root) for m in imported_modules(text, root)) if p is not None}
     return sorted(out)
 
 

@@ -24,7 +24,6 @@ non-finite floats kept), whether fresh or reused, so both give the same ``result
 
 from __future__ import annotations
 
-import ast
 import functools
 import hashlib
 import importlib
@@ -38,6 +37,7 @@ from typing import Any
 from fuzzyrl.errors import SaveFileError
 from fuzzyrl.persistence.savefile import atomic_write_bytes, parse_json, read_regular_file
 from fuzzyrl.persistence.store import jsonable
+from fuzzyrl.sources import PACKAGE_ROOT, file_imports, module_file
 
 #: bump when a unit file's layout or the encoding of results changes
 UNIT_FORMAT = 1
@@ -96,26 +96,6 @@ def _dumps(obj: Any, sort: bool = False) -> str:
     return json.dumps(obj, sort_keys=sort, separators=(",", ":"), allow_nan=False)
 
 
-def _imported(path: Path, package_root: Path) -> set[str]:
-    """The ``fuzzyrl`` modules a source file imports, inside functions included."""
-    out: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_bytes(), str(path))):
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names if a.name.split(".")[0] == "fuzzyrl"}
-        elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "fuzzyrl":
-            out.add(node.module)
-            out |= {f"{node.module}.{a.name}" for a in node.names}
-    return {m for m in out if _source_file(m, package_root) is not None}
-
-
-def _source_file(module: str, package_root: Path) -> Path | None:
-    base = package_root.parent.joinpath(*module.split("."))
-    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
-        if candidate.is_file():
-            return candidate
-    return None
-
-
 @functools.cache
 def source_files(module: str) -> tuple[Path, ...]:
     """The source a unit's function can run: its module and every ``fuzzyrl`` module it
@@ -123,21 +103,19 @@ def source_files(module: str) -> tuple[Path, ...]:
     maps) beside them, sorted.  Package ``__init__`` files count, and ``fuzzyrl.envs`` imports
     every world, so in practice an edit anywhere below the CLI changes every key: the safe side
     (a unit is never reused over changed code); a change of keywords reruns only its units."""
-    import fuzzyrl
-
-    root = Path(fuzzyrl.__file__).resolve().parent
+    root = PACKAGE_ROOT.resolve()
     seen: set[str] = set()
     todo = [module]
     while todo:
         m = todo.pop()
-        path = _source_file(m, root)
+        path = module_file(m, root)
         if m in seen or path is None:
             continue
         seen.add(m)
         parts = m.split(".")
         todo += [".".join(parts[:i]) for i in range(2, len(parts))]  # the packages it sits in
-        todo += sorted(_imported(path, root) - seen)
-    files = {p for p in (_source_file(m, root) for m in seen) if p is not None}
+        todo += sorted(file_imports(path, root) - seen)
+    files = {p for p in (module_file(m, root) for m in seen) if p is not None}
     files |= {d for folder in {f.parent for f in files} for d in folder.iterdir()
               if d.is_file() and d.suffix in (".fcl", ".fll", ".txt", ".json", ".toml")}  # fmt: skip
     return tuple(sorted(files))
@@ -147,9 +125,7 @@ def source_files(module: str) -> tuple[Path, ...]:
 def _source_digest(module: str) -> str:
     """A digest of :func:`source_files`: an edit to any of them changes the keys of the units
     (read once per process: a run's units are keyed by the code it started with)."""
-    import fuzzyrl
-
-    root = Path(fuzzyrl.__file__).resolve().parent
+    root = PACKAGE_ROOT.resolve()
     h = hashlib.sha256()
     for f in source_files(module):
         h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
