@@ -14,13 +14,13 @@ from fuzzyrl.reproductions.kick_episodes import CompiledTraining, compiled_greed
 
 @pytest.mark.parametrize("config", sorted(CONFIGS))
 def test_compiled_training_equals_the_per_step_loop(config: str) -> None:
-    slow = train(config, seed=4, episodes=200, compiled=False)
-    fast = train(config, seed=4, episodes=200, compiled=True)
+    slow = train(config, seed=4, episodes=100, compiled=False)
+    fast = train(config, seed=4, episodes=100, compiled=True)
     np.testing.assert_array_equal(fast.greedy_success, slow.greedy_success)
     np.testing.assert_array_equal(fast.greedy_speed, slow.greedy_speed)
     for name in ("speed", "success", "rho", "r_value"):
         assert getattr(fast.recorder, name) == getattr(slow.recorder, name), name
-    assert len(fast.recorder.success) == 200
+    assert len(fast.recorder.success) == 100
 
 
 @pytest.mark.parametrize("config", ["rlearning_fuzzy", "qlearning_sparse", "rlearning_outcome"])

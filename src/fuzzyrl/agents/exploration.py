@@ -89,14 +89,21 @@ def _explore(u: float, n: int) -> int:
     return a if a < n else n - 1
 
 
+@njit(cache=True, inline="always")
+def row_best(q: Any, s: int) -> float:
+    """``max_a q[s, a]`` (the first of equal maxima: the value is the same)."""
+    best = q[s, 0]
+    for a in range(1, q.shape[1]):
+        if q[s, a] > best:
+            best = q[s, a]
+    return best
+
+
 @njit(cache=True)
 def _boltzmann(q: Any, s: int, temp: float, u: float) -> int:
     """Boltzmann's pick for ``u``: the first action whose cumulative weight exceeds ``u`` times the total."""
     n = q.shape[1]
-    best = q[s, 0]
-    for a in range(1, n):
-        if q[s, a] > best:
-            best = q[s, a]
+    best = row_best(q, s)
     total = 0.0
     for a in range(n):
         total += math.exp((q[s, a] - best) / temp)
@@ -223,10 +230,7 @@ def _probability(q: Any, s: int, a: int, expl: int, param: float, tie: int, best
 @njit(cache=True, inline="always")
 def _max_ties(q: Any, s: int) -> tuple[float, int]:
     n = q.shape[1]
-    best = q[s, 0]
-    for a in range(1, n):
-        if q[s, a] > best:
-            best = q[s, a]
+    best = row_best(q, s)
     n_ties = 0
     for a in range(n):
         if q[s, a] == best:

@@ -38,6 +38,7 @@ from fuzzyrl.agents.exploration import (  # noqa: F401 - the compiled rules, re-
     _expected,
     _explore,
     _tied,
+    row_best,
 )
 from fuzzyrl.agents.schedules import CONSTANT, EXPONENTIAL, LINEAR, _sched
 from fuzzyrl.agents.step_size import _step_size
@@ -66,19 +67,10 @@ def _schedule(p: Any, t: int) -> float:
     return _sched(int(p[0]), p[1], p[2], p[3], t)
 
 
-@njit(cache=True, inline="always")
-def _row_max(q: Any, s: int) -> float:
-    best = q[s, 0]
-    for j in range(1, q.shape[1]):
-        if q[s, j] > best:
-            best = q[s, j]
-    return best
-
-
 @njit(cache=True)
 def row_max(q: Any, s: int) -> float:
-    """``max_a q[s, a]``."""
-    return _row_max(q, s)
+    """``max_a q[s, a]`` (:func:`~fuzzyrl.agents.exploration.row_best`, callable from Python)."""
+    return row_best(q, s)
 
 
 @njit(cache=True)
@@ -168,7 +160,7 @@ def _next_value(alg: int, expl: int, q: Any, s2: int, a2: int, param: float, tie
         return q[s2, a2]
     if alg == EXPECTED_SARSA:
         return _expected(q, s2, expl, param, tie)
-    return _row_max(q, s2)
+    return row_best(q, s2)
 
 
 @njit(cache=True, inline="always")
@@ -181,13 +173,13 @@ def _learn(alg: int, expl: int, q: Any, visits: Any, s: int, a: int, r: float, s
     ``ρ ← ρ + β [r + max R(s') − max R(s) − ρ]``; returns ``(ρ, TD error)``."""
     alpha = _alpha(visits, s, a, t, p)
     if alg == R_LEARNING:
-        greedy = q[s, a] == _row_max(q, s)
-        m2 = 0.0 if term else _row_max(q, s2)
+        greedy = q[s, a] == row_best(q, s)
+        m2 = 0.0 if term else row_best(q, s2)
         td = r - rho + m2 - q[s, a]
         q[s, a] += alpha * td
         if greedy:
             rho_step = _sched(int(p[P_RHO_STEP]), p[P_RHO_STEP + 1], p[P_RHO_STEP + 2], p[P_RHO_STEP + 3], t)
-            rho += rho_step * (r + m2 - _row_max(q, s) - rho)
+            rho += rho_step * (r + m2 - row_best(q, s) - rho)
         return rho, td
     if term:
         target = r
