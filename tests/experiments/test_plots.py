@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+import pytest
 
 from fuzzyrl.experiments.plots import (
+    DRAWN_POINTS,
     align_runs,
+    drawn_columns,
     exponential_average,
     mean_and_band,
     moving_average,
@@ -50,3 +55,23 @@ def test_plots_write_png(tmp_path):
     m = {"timesteps": [1, 2, 3], "episodes": [0, 1, 4], "mean_return_last_k": [None, -5.0, -3.0]}
     q = plot_metric_runs({"run": [m, m]}, tmp_path / "b.png", x="episodes")
     assert q.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("n", [1, 5, DRAWN_POINTS, DRAWN_POINTS + 1, 3 * DRAWN_POINTS + 7, 10**6])
+def test_a_figure_draws_at_most_its_points_first_and_last_included(n: int) -> None:
+    cols = drawn_columns(n)
+    assert cols[0] == 0 and cols[-1] == n - 1 and len(cols) == min(n, DRAWN_POINTS)
+    assert np.all(np.diff(cols) > 0)
+    if n > DRAWN_POINTS:  # evenly spaced: no gap more than one column wider than another
+        gaps = np.diff(cols)
+        assert gaps.max() - gaps.min() <= 1
+
+
+def test_a_long_curve_band_is_the_band_at_the_drawn_points(tmp_path: Path) -> None:
+    runs = np.random.default_rng(1).random((4, 5 * DRAWN_POINTS))
+    cols = drawn_columns(runs.shape[1])
+    mean, lo, hi = mean_and_band(runs[:, cols])
+    full = mean_and_band(runs)
+    for part, whole in zip((mean, lo, hi), full, strict=True):
+        assert np.array_equal(part, whole[cols])
+    assert plot_curves({"a": runs}, tmp_path / "long.png").stat().st_size > 0

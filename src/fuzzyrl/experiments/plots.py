@@ -197,6 +197,14 @@ def plot_metric_runs(
 DRAWN_POINTS = 2000
 
 
+def drawn_columns(n: int, most: int = DRAWN_POINTS) -> np.ndarray:
+    """The points of an ``n``-point curve a figure draws: all of them up to ``most``, else
+    ``most`` evenly spaced ones, the first and the last included."""
+    if n <= most:
+        return np.arange(n)
+    return np.unique(np.linspace(0, n - 1, most).round().astype(np.int64))
+
+
 def _draw(
     xy: Mapping[str, tuple[np.ndarray, np.ndarray]],
     path: str | Path,
@@ -223,9 +231,8 @@ def _draw(
             continue
         data = smooth_curves(np.atleast_2d(runs), smooth, smooth_kind)
         xs = np.asarray(xs)[: data.shape[1]]
-        if data.shape[1] > DRAWN_POINTS:  # the figure's points: evenly spaced columns, the last kept
-            keep = np.unique(np.linspace(0, data.shape[1] - 1, DRAWN_POINTS).round().astype(np.int64))
-            data, xs = data[:, keep], xs[keep]
+        keep = drawn_columns(data.shape[1])
+        data, xs = data[:, keep], xs[keep]
         mean, lo, hi = mean_and_band(data, ci=ci)
         ax.plot(xs[: mean.size], mean, label=f"{label} (n={data.shape[0]})", lw=1.4)
         if data.shape[0] > 1:
