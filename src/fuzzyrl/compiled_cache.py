@@ -7,7 +7,7 @@ match calls its physics, a reproduction's compiled episodes call an env's step).
 edit or an upgrade, a stale cache would give other numbers than the code says, silently.
 
 :func:`drop_stale_cache` hashes the sources the kernels are compiled from (every module of the
-package that mentions Numba, and every ``fuzzyrl`` module those import: constants included)
+package that imports Numba, and every ``fuzzyrl`` module those import: constants included)
 and, when the hash differs from the one stored with the cache, deletes the package's cache
 files (``*.nbi``, ``*.nbc`` in its ``__pycache__`` folders) so that every kernel compiles
 afresh, once.  ``import fuzzyrl`` runs it before any kernel loads (a few milliseconds); a
@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from pathlib import Path
 
 from fuzzyrl.sources import imported_modules, module_file, python_files
@@ -39,13 +40,16 @@ def _cache_folders(root: Path) -> list[Path]:
     return out
 
 
+_USES_NUMBA = re.compile(r"^\s*(?:import numba\b|from numba\b)", re.M)
+
+
 def kernel_sources(root: Path = HERE) -> list[Path]:
-    """The package's modules that mention Numba, and the ``fuzzyrl`` modules they import
+    """The package's modules that import Numba, and the ``fuzzyrl`` modules they import
     (:func:`fuzzyrl.sources.imported_modules`), sorted."""
     out: set[Path] = set()
     for f in python_files(root):
         text = f.read_text(encoding="utf-8")
-        if "numba" in text:
+        if _USES_NUMBA.search(text):
             out.add(f)
             out |= {p for p in (module_file(m, root) for m in imported_modules(text, root)) if p is not None}
     return sorted(out)
