@@ -32,7 +32,6 @@ from fuzzyrl.rewards import FuzzyRewardWrapper
 __all__ = ["CompiledTraining", "compiled_greedy_performance"]
 
 SPARSE, KICK_FEATURES, OUTCOME_FEATURES = 0, 1, 2
-_NO_NOISE = np.zeros(4)
 _NO_SYSTEM = (np.zeros(1, dtype=np.int64), np.zeros(1), np.zeros((1, 3)), np.zeros((1, 1)), np.zeros((1, 1)))
 
 
@@ -47,15 +46,12 @@ def _episodes(P: Any, task: Any, points: Any, g: Any, vxe: Any, vye: Any, st: An
     records (final speed, success, ρ and the row maxima of the start states ``starts``) and
     the point reset; ``X, W, Y``: one sample's inputs, strengths and outputs.  Returns
     ``(steps, state, steps to a non-finite reward or −1)``."""
-    u = _NO_NOISE.copy()
     final_action = int(task[kc.T_FINAL])
     s, steps, ep = s0, 0, 0
     while ep < n_episodes:
         t = t0 + steps
         a = tab.draw_choice(q, p, expl, s, t, agent_rng)
-        if noise:
-            u = env_rng.random(4)
-        s2, r, term, trunc = kc.step(P, task, points, g, vxe, vye, st, a, u, info)
+        s2, r, term, trunc = kc.step_drawing(P, task, points, g, vxe, vye, st, a, noise, env_rng, info)
         if kind != SPARSE:
             if kind == KICK_FEATURES:
                 kc.kick_features(task, info, X[0])
@@ -86,15 +82,12 @@ def _greedy_test(P: Any, task: Any, points: Any, g: Any, vxe: Any, vye: Any, st:
                  wins: Any) -> None:  # pragma: no cover - compiled
     """One greedy episode (ties at random from ``rng``) from each still ball of ``balls``: its
     final speed (0 without a final kick) and success."""
-    u = _NO_NOISE.copy()
     final_action = int(task[kc.T_FINAL])
     for i in range(balls.shape[0]):
         s = kc.place(task, g, vxe, vye, st, balls[i, 0], balls[i, 1], 0.0, 0.0, info)
         while True:
             a = tab.draw_choice(q, p, GREEDY, s, 0, rng)
-            if noise:
-                u = env_rng.random(4)
-            s, _, term, trunc = kc.step(P, task, points, g, vxe, vye, st, a, u, info)
+            s, _, term, trunc = kc.step_drawing(P, task, points, g, vxe, vye, st, a, noise, env_rng, info)
             if term or trunc:
                 break
         speeds[i] = info[kc.I_BALL_SPEED] if a == final_action else 0.0

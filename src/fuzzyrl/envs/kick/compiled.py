@@ -22,7 +22,7 @@ from numba import njit
 from fuzzyrl.envs.kick.grid import _state_1
 from fuzzyrl.envs.kick.planner import _cycle_1
 
-__all__ = ["INFO_KEYS", "info_dict", "info_vector", "reset_point", "step", "task_vector"]
+__all__ = ["INFO_KEYS", "info_dict", "info_vector", "reset_point", "step", "step_drawing", "task_vector"]
 
 PX, PY, VX, VY, KICKS, DONE, ST_SIZE = range(7)
 (I_DISTANCE, I_ANGLE, I_SPEED_ERROR, I_DIRECTION_ERROR, I_BALL_SPEED, I_KICKS, I_SUCCESS, I_KICKABLE,
@@ -120,6 +120,15 @@ def step(P: Any, task: Any, points: Any, g: Any, vxe: Any, vye: Any, st: Any, a:
     st[DONE] = 1.0 if done else 0.0
     truncated = not done and kicks >= task[T_MAX_KICKS]
     return observe(task, g, vxe, vye, st), info[I_SUCCESS], done, truncated
+
+
+@njit(cache=True)
+def step_drawing(P: Any, task: Any, points: Any, g: Any, vxe: Any, vye: Any, st: Any, a: int, noise: bool,
+                 rng: Any, info: Any) -> tuple[int, float, bool, bool]:
+    """:func:`step` with its four uniforms drawn from the Generator ``rng`` (``rng.random(4)``,
+    as the env draws them; none without ``noise``)."""
+    u = rng.random(4) if noise else np.zeros(4)
+    return step(P, task, points, g, vxe, vye, st, a, u, info)
 
 
 @njit(cache=True)

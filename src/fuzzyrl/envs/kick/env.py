@@ -22,7 +22,6 @@ __all__ = ["KickFeatures", "RoboCupKickEnv", "kick_features", "kick_outcome_feat
            "step_info"]
 
 STARTS = ("point", "ring")
-_NO_NOISE = np.zeros(4)
 
 
 def speed_and_direction(move: Any) -> tuple[Any, Any]:
@@ -272,8 +271,8 @@ class RoboCupKickEnv(WindowedEnv[Any, Any]):
         st = self._st
         st[kc.PX:kc.PY + 1], st[kc.VX:kc.VY + 1] = self.ball_pos, self.ball_vel
         st[kc.KICKS], st[kc.DONE] = self.kicks, 0.0
-        u = self.np_random.random(4) if self.noise else _NO_NOISE
-        obs, reward, _, truncated = kc.step(self._P, self.task, self.points, *self.grid.arrays, st, a, u, self._info_v)
+        obs, reward, _, truncated = kc.step_drawing(self._P, self.task, self.points, *self.grid.arrays, st, a,
+                                                    self.noise, self.np_random, self._info_v)
         self._take_state()
         self.render_if_human()
         return int(obs), float(reward), self.done, bool(truncated), dict(self._info)
