@@ -24,7 +24,7 @@ from fuzzyrl.fuzzy import (
     membership,
 )
 from fuzzyrl.fuzzy.compiled import PARALLEL_MIN
-from fuzzyrl.fuzzy.compiled.interpreter import run_batch
+from fuzzyrl.fuzzy.compiled.interpreter import run_batch, run_batch_parallel
 
 
 def _interpreted(comp: CompiledSystem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -96,11 +96,22 @@ def _tri_system(**kw) -> CenterAverageSystem:
     return CenterAverageSystem((a, b), (r,), rules, **kw)
 
 
-def test_parallel_batch_equals_interpreted() -> None:
+def test_specialised_batch_equals_interpreted() -> None:
     system = _tri_system()
     comp = compile_system(system)
-    X = _samples(system, np.random.default_rng(2), PARALLEL_MIN + 123)
+    X = _samples(system, np.random.default_rng(2), 4096 + 123)
     assert _same(comp.evaluate(X), _interpreted(comp, X)[0])
+
+
+def test_parallel_interpreter_equals_the_serial_one() -> None:
+    """A batch of ``PARALLEL_MIN`` samples or more left to the interpreter runs on all cores."""
+    system = _tri_system()
+    comp = compile_system(system)
+    X = _samples(system, np.random.default_rng(3), PARALLEL_MIN + 123)
+    got, w = comp.reference({"a": X[:, 0], "b": X[:, 1]}, return_strengths=True)
+    assert run_batch_parallel.signatures and not comp.specialised
+    Y, W = _interpreted(comp, X)
+    assert _same(got["r"], Y[:, 0]) and _same(w, W)
 
 
 def test_bad_input_is_refused_the_same_way_on_every_path() -> None:
@@ -152,9 +163,12 @@ _MAKERS = {"one output": lambda: _tri_system(and_method="prod"), "two outputs": 
 
 @functools.cache
 def _specialised(name: str) -> tuple[CenterAverageSystem, CompiledSystem]:
-    """A definition and its compiled form, specialised (cached on the definition)."""
+    """A definition and its compiled form, specialised and called once with one point (which
+    makes its one-point wrapper), cached on the definition."""
     system = _MAKERS[name]()
-    return system, compile_system(system).specialise()
+    comp = compile_system(system).specialise()
+    comp({"a": 0.5, "b": 0.5})
+    return system, comp
 
 
 _FLOATS = st.one_of(st.floats(allow_nan=False), st.sampled_from([0.0, -0.0, 0.5, 1.0, 0.25, 1e-300, -1e-300]))
@@ -183,6 +197,8 @@ def test_single_call_path_refuses_and_converts_like_the_general_path() -> None:
         comp = compile_system(_two_output_system(out_of_range=out_of_range)).specialise()
         general = compile_system(_two_output_system(out_of_range=out_of_range))  # never specialised
         general.auto_specialise = False  # never specialised
+        assert comp.single_call is None  # made at the first one-point call, not by specialise()
+        assert comp({"a": 0.25, "b": 0.75}) == general({"a": 0.25, "b": 0.75})
         assert comp.single_call is not None and general.single_call is None
         for bad in ({"a": float("nan"), "b": 0.5}, {"a": 0.5}, {"a": 0.5, "b": 0.5, "c": 0.1},
                     {"a": 0.5, "b": 1.5}, {"a": -0.5, "b": float("inf")}, {"a": 0.5, "b": "x"}):

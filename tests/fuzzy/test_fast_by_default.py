@@ -38,13 +38,28 @@ def cache(tmp_path, monkeypatch):
 def test_single_calls_switch_to_the_specialised_kernel_after_the_threshold(cache) -> None:
     system = _system(0.8125)
     comp = compile_system(system)
-    xs = np.random.default_rng(0).uniform(-0.2, 1.2, (SPECIALISE_AFTER, 2)).tolist()
-    before = [infer(system, {"a": a, "b": b})["r"] for a, b in xs[:-1]]
+    X = np.random.default_rng(0).uniform(-0.2, 1.2, (2, SPECIALISE_AFTER - 3))
+    batch = infer(system, {"a": X[0], "b": X[1]})["r"]  # counted with the single calls
+    xs = np.random.default_rng(5).uniform(-0.2, 1.2, (200, 2)).tolist()
+    before = [infer(system, {"a": a, "b": b})["r"] for a, b in xs[:2]]
     assert not comp.specialised and comp.single_call is None  # the interpreter so far
-    after = [infer(system, {"a": a, "b": b})["r"] for a, b in xs]
+    after = [infer(system, {"a": a, "b": b})["r"] for a, b in xs[2:]]
     assert comp.specialised and comp.single_call is not None
     ref = [comp.reference({"a": a, "b": b})["r"] for a, b in xs]
-    assert np.array_equal(_bits(before + after), _bits(ref[:-1] + ref))
+    assert np.array_equal(_bits(before + after), _bits(ref))
+    assert np.array_equal(_bits(batch), _bits(comp.reference({"a": X[0], "b": X[1]})["r"]))
+
+
+def test_batches_alone_never_compile_the_one_point_kernel(cache) -> None:
+    system = _system(0.9375)
+    comp = compile_system(system)
+    X = np.random.default_rng(2).uniform(-0.2, 1.2, (2, SPECIALISE_AFTER))
+    infer(system, {"a": X[0], "b": X[1]})
+    assert comp.specialised and comp.single_call is None
+    single = comp._special[False][1]
+    assert not single.signatures  # Numba compiled only the batch kernel
+    assert infer(system, {"a": 0.25, "b": 0.5}) == comp.reference({"a": 0.25, "b": 0.5})
+    assert comp.single_call is not None and single.signatures
 
 
 def test_a_large_batch_specialises_at_once_with_the_interpreters_numbers(cache) -> None:

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from fuzzyrl.fuzzy import LinguisticVariable, MamdaniSystem, Term, compile_system, infer
-from fuzzyrl.fuzzy.compiled import PARALLEL_MIN, SPECIALISE_AFTER
+from fuzzyrl.fuzzy.compiled import SPECIALISE_AFTER, THREADS_MIN
 from fuzzyrl.fuzzy.compiled.interpreter import run_batch
 
 GOLDEN = json.loads((Path(__file__).parent / "data" / "mamdani_golden.json").read_text())
@@ -68,7 +68,7 @@ def test_a_large_mamdani_batch_on_threads_equals_the_reference() -> None:
     rules = tuple(f"IF a IS {x} AND b IS {y} THEN r IS {('L', 'M', 'H')[(i + j) // 2]}"
                   for i, x in enumerate(("L", "M", "H")) for j, y in enumerate(("L", "M", "H")))
     system = MamdaniSystem((a, b), (r,), rules, resolution=101)
-    X = np.random.default_rng(4).uniform(0.0, 1.0, (2, max(PARALLEL_MIN, SPECIALISE_AFTER) + 7))
+    X = np.random.default_rng(4).uniform(0.0, 1.0, (2, max(THREADS_MIN, SPECIALISE_AFTER) + 7))
     got = infer(system, {"a": X[0], "b": X[1]})["r"]
     assert compile_system(system).specialised
     assert _same(got, compile_system(system).reference({"a": X[0], "b": X[1]})["r"])

@@ -42,6 +42,7 @@ from numba import njit
 from fuzzyrl.agents.schedules import Schedule, as_schedule
 from fuzzyrl.errors import ConfigError
 from fuzzyrl.policies import RandomStream, greedy_action  # noqa: F401 - re-exported
+from fuzzyrl.runtime_args import runtime_int
 
 GREEDY, EPSILON_GREEDY, BOLTZMANN = 0, 1, 2
 #: how the greedy rule breaks ties (see the module docstring)
@@ -144,7 +145,7 @@ def _rule(q: Any, s: int, expl: int, param: float, u0: float, u1: float, tie: in
         elif v == best:
             n_ties += 1
     if n_ties > 1:
-        return _tied(q, s, best, n_ties, u0), used + 1
+        return _tied(q, s, best, runtime_int(n_ties), u0), used + 1
     return a, used
 
 

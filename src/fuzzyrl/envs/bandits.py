@@ -152,9 +152,7 @@ class BernoulliBandit(TabularEnv):
 
     def _use(self, tables: TransitionTables) -> None:
         if tables is not self.tables:
-            self.tables = tables
-            self._cum, self._prob, self._rew = tables.cum_prob.tolist(), tables.prob.tolist(), tables.reward.tolist()
-            self._P = None
+            self._use_tables(tables)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
         self.pulls = 0

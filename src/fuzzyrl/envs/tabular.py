@@ -149,8 +149,12 @@ class TransitionTables:
 
 def draw_index(cum: Sequence[float] | np.ndarray, n: int, rng: Any) -> int:
     """The outcome rule of this module: the first ``k < n`` with ``u < cum[k]`` for one
-    ``u = rng.random()`` (drawn even when ``n == 1``, as Gymnasium does)."""
+    ``u = rng.random()`` (drawn even when ``n == 1``, as Gymnasium does; ``n − 1`` when there
+    is none).  ``cum`` is non-decreasing (cumulative probabilities): a NumPy array is searched
+    by bisection (a start distribution over many states), a list by a scan (a few outcomes)."""
     u = rng.random()
+    if isinstance(cum, np.ndarray):
+        return min(int(np.searchsorted(cum[:n], u, side="right")), n - 1)
     k = 0
     while k < n - 1 and u >= cum[k]:
         k += 1
@@ -207,13 +211,15 @@ class TabularEnv(WindowedEnv[int, int]):
         """Make ``tables`` the env's dynamics (worlds that change swap them; same sizes)."""
         self.tables = tables
         self._P: dict[int, dict[int, list[Outcome]]] | None = None
-        # Per-step copies as Python lists: indexing them is several times faster than NumPy.
-        self._n_out = tables.n_out.tolist()
-        self._next = tables.next_state.tolist()
-        self._cum = tables.cum_prob.tolist()
-        self._prob = tables.prob.tolist()
-        self._rew = tables.reward.tolist()
-        self._term = tables.terminal.tolist()
+        self._lists: tuple[list[Any], ...] | None = None  # made by the first step()
+
+    def _step_lists(self) -> tuple[list[Any], ...]:
+        """Per-step copies of the tables as Python lists (indexing them is several times faster
+        than NumPy), made at the first ``step()``: a compiled loop never needs them."""
+        t = self.tables
+        self._lists = (t.n_out.tolist(), t.next_state.tolist(), t.cum_prob.tolist(), t.prob.tolist(),
+                       t.reward.tolist(), t.terminal.tolist())  # fmt: skip
+        return self._lists
 
     @property
     def P(self) -> dict[int, dict[int, list[Outcome]]]:  # noqa: N802 - Gymnasium's name
@@ -238,10 +244,11 @@ class TabularEnv(WindowedEnv[int, int]):
         # no reset needed first: the state is defined from construction (``s`` may be set directly)
         a = discrete_action(type(self).__name__, action, self.tables.n_actions)
         s = self.s
-        n = self._n_out[s][a]
-        k = draw_index(self._cum[s][a], n, self.np_random)
-        self.s = self._next[s][a][k]
+        n_out, nxt, cum, prob, rew, term = self._lists or self._step_lists()
+        n = n_out[s][a]
+        k = draw_index(cum[s][a], n, self.np_random)
+        self.s = nxt[s][a][k]
         self.lastaction = a
         if self.render_mode == "human":  # inline: this is the tabular learners' hot loop
             self.render()
-        return self.s, self._rew[s][a][k], self._term[s][a][k], False, {"prob": self._prob[s][a][k]}
+        return self.s, rew[s][a][k], term[s][a][k], False, {"prob": prob[s][a][k]}

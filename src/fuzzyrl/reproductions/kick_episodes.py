@@ -28,6 +28,7 @@ from fuzzyrl.errors import ConfigError, NonFiniteError
 from fuzzyrl.fuzzy.compiled import compile_system
 from fuzzyrl.fuzzy.compiled.interpreter import run_range
 from fuzzyrl.rewards import FuzzyRewardWrapper
+from fuzzyrl.runtime_args import runtime_int
 
 __all__ = ["CompiledTraining", "compiled_greedy_performance"]
 
@@ -57,11 +58,11 @@ def _episodes(P: Any, task: Any, points: Any, g: Any, vxe: Any, vye: Any, st: An
                 kc.kick_features(task, info, X[0])
             else:
                 kc.outcome_features(info, X[0])
-            run_range(X, fI, fF, W, Y, 0, 1)
+            run_range(X, fI, fF, W, Y, runtime_int(0), runtime_int(1))
             r = Y[0, 0]
             if not math.isfinite(r):
                 return steps, s, steps + 1
-        tab.update_step(q, visits, p, alg, expl, s, a, r, s2, -1, term, t)
+        tab.update_step(q, visits, p, alg, expl, s, a, r, s2, runtime_int(-1), term, t)
         steps += 1
         if term or trunc:
             speed[ep] = info[kc.I_BALL_SPEED] if a == final_action else 0.0
@@ -86,7 +87,7 @@ def _greedy_test(P: Any, task: Any, points: Any, g: Any, vxe: Any, vye: Any, st:
     for i in range(balls.shape[0]):
         s = kc.place(task, g, vxe, vye, st, balls[i, 0], balls[i, 1], 0.0, 0.0, info)
         while True:
-            a = tab.draw_choice(q, p, GREEDY, s, 0, rng)
+            a = tab.draw_choice(q, p, runtime_int(GREEDY), s, runtime_int(0), rng)
             s, _, term, trunc = kc.step_drawing(P, task, points, g, vxe, vye, st, a, noise, env_rng, info)
             if term or trunc:
                 break

@@ -56,6 +56,7 @@ from fuzzyrl.reproductions.base import Comparison, Findings, ReproContext, repro
 from fuzzyrl.reproductions.intervals import Interval, above, median_ci
 from fuzzyrl.reproductions.robot_common import GOAL_TEST_STARTS, GreedySuccess, path_figure, plateau_episode, rollout
 from fuzzyrl.reproductions.units import Unit
+from fuzzyrl.runtime_args import runtime_int
 from fuzzyrl.training.streams import UniformBlock
 
 SETS = ((9, 3), (11, 3), (13, 3), (19, 5))
@@ -113,7 +114,7 @@ def _compiled_episode(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: 
     prm = _fast._unpack(p)
     pe = 0
     if reset:
-        pe = rk.reset_one_box(task, st, pose, path, seg, circ, offsets, scratch, env_u, 0, obs)
+        pe = rk.reset_one_box(task, st, pose, path, seg, circ, offsets, scratch, env_u, runtime_int(0), obs)
         if pe < 0:
             return 0.0, -1, 0, 0
     ring_edges, angle_edges, angle_start, state_off = grid

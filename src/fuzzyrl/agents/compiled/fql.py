@@ -46,6 +46,7 @@ from fuzzyrl.fuzzy.compiled.interpreter import (
     fire_strengths,
     run_range,
 )
+from fuzzyrl.runtime_args import runtime_int
 from fuzzyrl.training.callbacks import BaseCallback, CallbackList
 from fuzzyrl.training.streams import UniformBlock
 
@@ -278,7 +279,7 @@ def fql_run(n_steps: int, learning: bool, I: Any, F: Any, lo: Any, hi: Any, inpu
         if blend[BL_ON] != 0.0:  # GoalSeekingBlend.action
             gx[0, 0] = st[rk.ST_EPOS]
             gx[0, 1] = st[rk.ST_EANG]
-            run_range(gx, gI, gF, gw, gy, 0, 1)
+            run_range(gx, gI, gF, gw, gy, runtime_int(0), runtime_int(1))
             goal = gy[0, 0]
             span = blend[BL_FAR] - blend[BL_NEAR]
             mu0 = min(max((st[rk.ST_D0] - blend[BL_NEAR]) / span, 0.0), 1.0)

@@ -43,6 +43,7 @@ from fuzzyrl.agents.exploration import (  # noqa: F401 - the compiled rules, re-
 from fuzzyrl.agents.schedules import CONSTANT, EXPONENTIAL, LINEAR, _sched
 from fuzzyrl.agents.step_size import _step_size
 from fuzzyrl.envs.tabular import TabularEnv
+from fuzzyrl.runtime_args import runtime_int
 
 Q_LEARNING, SARSA, EXPECTED_SARSA, R_LEARNING = 0, 1, 2, 3
 
@@ -87,7 +88,7 @@ def _outcome_sa(cum: Any, s: int, a: int, n: int, u: float) -> int:
 def _select(q: Any, s: int, expl: int, ep: Any, t: int, rng: Any) -> int:
     """The exploration policy's action (uniform tie-break), drawing from the Generator ``rng``:
     :func:`~fuzzyrl.agents.exploration._choose` with the schedule ``ep`` at ``t``."""
-    return _draw_choice(q, s, expl, _schedule(ep, t) if expl != GREEDY else 0.0, rng, UNIFORM)
+    return _draw_choice(q, s, expl, _schedule(ep, t) if expl != GREEDY else 0.0, rng, runtime_int(UNIFORM))
 
 
 @njit(cache=True)

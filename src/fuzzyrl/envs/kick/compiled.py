@@ -21,6 +21,7 @@ from numba import njit
 
 from fuzzyrl.envs.kick.grid import _state_1
 from fuzzyrl.envs.kick.planner import _cycle_1
+from fuzzyrl.runtime_args import runtime_bool
 
 __all__ = ["INFO_KEYS", "info_dict", "info_vector", "reset_point", "step", "step_drawing", "task_vector"]
 
@@ -85,7 +86,7 @@ def place(task: Any, g: Any, vxe: Any, vye: Any, st: Any, px: float, py: float, 
           info: Any) -> int:
     """Put the ball at ``(px, py)`` with velocity ``(vx, vy)``, no kicks yet; its observation."""
     st[PX], st[PY], st[VX], st[VY], st[KICKS], st[DONE] = px, py, vx, vy, 0.0, 0.0
-    info_vector(task, px, py, 0.0, 0.0, 0.0, False, True, info)
+    info_vector(task, px, py, 0.0, 0.0, 0.0, runtime_bool(False), runtime_bool(True), info)
     return observe(task, g, vxe, vye, st)
 
 
@@ -111,12 +112,12 @@ def step(P: Any, task: Any, points: Any, g: Any, vxe: Any, vye: Any, st: Any, a:
     st[PX], st[PY], st[VX], st[VY], st[KICKS] = npx, npy, nvx, nvy, kicks
     if final:
         done = True
-        info_vector(task, px, py, mx, my, kicks, False, False, info)
+        info_vector(task, px, py, mx, my, kicks, runtime_bool(False), runtime_bool(False), info)
         success = info[I_BALL_SPEED] >= task[T_SUCCESS_SPEED] and info[I_DIRECTION_ERROR] <= task[T_SUCCESS_ANGLE]
         info[I_SUCCESS] = 1.0 if success else 0.0
     else:
         done = math.hypot(npx, npy) > task[T_KICKABLE]
-        info_vector(task, npx, npy, mx, my, kicks, False, not done, info)
+        info_vector(task, npx, npy, mx, my, kicks, runtime_bool(False), not done, info)
     st[DONE] = 1.0 if done else 0.0
     truncated = not done and kicks >= task[T_MAX_KICKS]
     return observe(task, g, vxe, vye, st), info[I_SUCCESS], done, truncated

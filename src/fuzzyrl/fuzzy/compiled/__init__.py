@@ -84,17 +84,28 @@ from fuzzyrl.fuzzy.systems import (
     MamdaniSystem,
     SugenoSystem,
 )
+from fuzzyrl.runtime_args import runtime_int
 
 __all__ = ["CompiledSystem", "compile_system"]
 
-#: Batches of at least this many samples run on all cores (Numba ``prange``) in chunks.
-PARALLEL_MIN = 4096
+#: Batches of at least this many samples left to the interpreter (a system kept on it:
+#: ``auto_specialise`` off, more than :data:`SPECIALISE_MAX_RULES` rules, or ``reference``) run
+#: on all cores (Numba ``prange``) in chunks; smaller ones on one core: the parallel kernel's
+#: own compile (5–10 s on an empty cache) pays only for batches this large.
+PARALLEL_MIN = 200_000
+#: A specialised Mamdani system's batches of at least this many samples run on threads, one
+#: contiguous range per core (no compile of its own: the kernels release the GIL).
+THREADS_MIN = 4096
 #: Fast by default: a system's first samples are evaluated by the interpreter kernels (compiled
 #: once for every system, cached on disk); once this many have been evaluated, the kernel
-#: specialised on its rule table is compiled (about a second, once per machine: Numba caches it
-#: on disk) and used from then on.  A specialised kernel already in the disk cache (compiled for
-#: an equal definition, in this or an earlier process) is loaded at the first call instead.
-SPECIALISE_AFTER = 20_000
+#: specialised on its rule table is compiled and used from then on.  The count is the price of
+#: that compile: 2–6 s once per machine and system (measured on two cores for the kick
+#: reproduction's rewards, Numba then caches it on disk), while the interpreter does these
+#: samples in 0.1–0.3 s, so a program that evaluates a system a few times pays no compile and
+#: one that evaluates it at length pays at most about one compile's worth of slower calls.  A
+#: specialised kernel already in the disk cache (compiled for an equal definition, in this or
+#: an earlier process) is loaded at the first call instead.
+SPECIALISE_AFTER = 200_000
 #: Systems with more rules than this are left to the interpreter unless ``specialise()`` is
 #: called: the generated source grows with the rule table, and so does its compile time.
 SPECIALISE_MAX_RULES = 512
@@ -112,7 +123,7 @@ def _run_special(kernel: Callable[..., Any], xt: np.ndarray, ints: np.ndarray, f
     release the GIL; the ranges are disjoint, so the numbers do not depend on the split)."""
     n = yt.shape[1]
     cores = os.cpu_count() or 1
-    if not threads or cores < 2 or n < PARALLEL_MIN:
+    if not threads or cores < 2 or n < THREADS_MIN:
         kernel(xt, ints, floats, wt, yt, 0, n)
         return
     if not _POOL:
@@ -129,7 +140,7 @@ def _run_one(I: np.ndarray, F: np.ndarray, x: np.ndarray,  # noqa: E741, N803
     X = x.reshape((1, x.shape[0]))  # noqa: N806
     W = w.reshape((1, w.shape[0]))  # noqa: N806
     Y = np.empty((1, I[H_NOUT]))  # noqa: N806
-    run_range(X, I, F, W, Y, 0, 1)
+    run_range(X, I, F, W, Y, runtime_int(0), runtime_int(1))
     return Y[0]
 
 
@@ -175,24 +186,35 @@ class CompiledSystem:
         self._seen = 0
         self._mamdani = int(ints[H_KIND]) == 0
         self._on_disk: dict[bool, bool] = {}
-        #: Once specialised: ``single_call(inputs)`` evaluates one sample given as Python
-        #: floats into a dict, with the checks of ``infer`` (anything else goes the general
-        #: way); see :func:`fuzzyrl.fuzzy.compiled.specialised.single_call`.  ``None`` before.
+        #: Once specialised and called with one point: ``single_call(inputs)`` evaluates one
+        #: sample given as Python floats into a dict, with the checks of ``infer`` (anything
+        #: else goes the general way); see :func:`fuzzyrl.fuzzy.compiled.specialised.single_call`.
+        #: ``None`` before.
         self.single_call: Callable[[Mapping[str, Any]], dict[str, float]] | None = None
 
     # ------------------------------------------------------------------ specialised kernels
     def specialise(self, strengths: bool = False) -> CompiledSystem:
-        """Compile the kernel specialised on the rule table now (``evaluate`` does it on first
-        use); afterwards ``comp(inputs)`` and ``infer`` use it for batches too."""
+        """Compile the batch kernel specialised on the rule table now (``evaluate`` does it on
+        first use); afterwards ``comp(inputs)`` and ``infer`` use it for batches too, and the
+        first one-point call compiles its one-point twin (:attr:`single_call`)."""
         if strengths not in self._special:
-            from fuzzyrl.fuzzy.compiled.specialised import single_call, specialised_kernels
+            from fuzzyrl.fuzzy.compiled.specialised import specialised_kernels
 
             kernels = specialised_kernels(self.ints, self.floats, strengths)
-            if not strengths:
-                self.single_call = single_call(kernels[1], self.input_names, self.output_names, self._lo,
-                                               self._hi, self.clip, self._infer)
-            self._special[strengths] = kernels
+            w = np.empty((self.n_rules, 0)) if strengths else _NO_STRENGTHS
+            kernels[0](np.empty((self.n_inputs, 0)), self.ints, self.floats, w, np.empty((self.n_outputs, 0)), 0, 0)
+            self._special[strengths] = kernels  # the batch kernel compiled (or loaded) by an empty call
         return self
+
+    def _one_point_call(self) -> Callable[[Mapping[str, Any]], dict[str, float]]:
+        """:attr:`single_call`, made (and its one-point kernel compiled) at the first one-point
+        call after specialising: a program that only evaluates batches never compiles it."""
+        if self.single_call is None:
+            from fuzzyrl.fuzzy.compiled.specialised import single_call
+
+            self.single_call = single_call(self._special[False][1], self.input_names, self.output_names, self._lo,
+                                           self._hi, self.clip, self._infer)  # fmt: skip
+        return self.single_call
 
     def _use_special(self, strengths: bool, n: int) -> tuple[Callable[..., Any], ...] | None:
         """The specialised kernels for ``n`` more samples, compiled or loaded here when that pays
@@ -310,6 +332,8 @@ class CompiledSystem:
             if v != v or (not self.clip and not self._lo[i] <= v <= self._hi[i]):
                 self._refuse(i, v)
         special = None if reference else self._use_special(return_strengths, 1)
+        if special is not None and not return_strengths:
+            return self._one_point_call()(dict(zip(self.input_names, x, strict=True)))
         if special is not None:  # the kernel returns the outputs then the strengths, flat
             got = special[1](*x)
             flat = got if isinstance(got, tuple) else (got,)

@@ -19,6 +19,7 @@ import numpy as np
 
 from fuzzyrl.fuzzy import membership
 from fuzzyrl.fuzzy.membership import mu as _mf
+from fuzzyrl.runtime_args import runtime_int
 
 #: Kernel code of each membership shape: its position in ``membership.SHAPES``.
 SHAPE_CODES: dict[str, int] = {name: i for i, name in enumerate(membership.SHAPES)}
@@ -223,7 +224,7 @@ def _mamdani_output(o: int, w: np.ndarray, I: np.ndarray, F: np.ndarray,  # noqa
             ys[k] = min(ys[k], 1.0)
     lo = F[I[F_ULO] + o]
     hi = F[I[F_UHI] + o]
-    return _defuzz(I[H_DEFUZZ], lo, hi, res, xs, ys, levels, terms, npairs, umf, impl, agg, cuts, default)
+    return _defuzz(I[H_DEFUZZ], lo, hi, res, xs, ys, levels, terms, runtime_int(npairs), umf, impl, agg, cuts, default)
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -362,7 +363,7 @@ def run_batch(X: np.ndarray, I: np.ndarray, F: np.ndarray,  # noqa: E741, N803
               W: np.ndarray, Y: np.ndarray) -> None:  # pragma: no cover - compiled
     """Evaluate the samples ``X[s]`` (already checked) into ``W[s]`` (rule strengths) and
     ``Y[s]`` (outputs), on one core."""
-    run_range(X, I, F, W, Y, 0, X.shape[0])
+    run_range(X, I, F, W, Y, runtime_int(0), X.shape[0])
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)

@@ -264,8 +264,8 @@ def _module_name(code: str) -> str:
 def in_disk_cache(ints: np.ndarray, floats: np.ndarray, strengths: bool) -> bool:
     """Whether the kernels of :func:`specialised_kernels` for this system are loaded already or
     sit compiled in Numba's disk cache (their generated module holds the same source and
-    Numba's index of its ``single`` kernel exists, wherever ``NUMBA_CACHE_DIR`` puts it), so
-    that using them costs a load, not a compile.  Importing the module compiles nothing."""
+    Numba's index of its batch ``kernel`` exists, wherever ``NUMBA_CACHE_DIR`` puts it), so
+    that using it costs a load, not a compile.  Importing the module compiles nothing."""
     code = module_source(ints, floats, strengths, cache=True)
     try:
         module = sys.modules.get(_module_name(code))
@@ -274,9 +274,9 @@ def in_disk_cache(ints: np.ndarray, floats: np.ndarray, strengths: bool) -> bool
             if not path.is_file() or path.read_text(encoding="utf-8") != code:
                 return False
             module = _load(code)
-        if module.single.signatures:  # compiled in this process
+        if module.kernel.signatures:  # compiled in this process
             return True
-        return os.path.isfile(module.single._cache._cache_file._index_path)  # Numba's own locator
+        return os.path.isfile(module.kernel._cache._cache_file._index_path)  # Numba's own locator
     except (OSError, AttributeError):
         return False
 

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from fuzzyrl.envs.soccer.compiled.physics import PURSUIT, move_players, steering_forces
+from fuzzyrl.runtime_args import runtime_int
 
 TEAM = 5
 COS_SMALLEST_TURN = math.cos(1e-5)
@@ -102,7 +103,7 @@ def best_support_spot(
     for k in range(spots.shape[0]):
         sx, sy = spots[k, 0], spots[k, 1]
         score = 1.0
-        if pass_safe_all(cx, cy, sx, sy, pos, max_speed, opp0, -1, pass_force, mass, friction, reach0):
+        if pass_safe_all(cx, cy, sx, sy, pos, max_speed, opp0, runtime_int(-1), pass_force, mass, friction, reach0):
             score += pass_score
         if can_shoot(sx, sy, shot_force, pos, max_speed, opp0, gx, lo, hi, draws[k], mass, friction, reach0)[0]:
             score += shoot_score
