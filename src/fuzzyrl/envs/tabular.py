@@ -211,15 +211,17 @@ class TabularEnv(WindowedEnv[int, int]):
         """Make ``tables`` the env's dynamics (worlds that change swap them; same sizes)."""
         self.tables = tables
         self._P: dict[int, dict[int, list[Outcome]]] | None = None
-        self._lists: tuple[list[Any], ...] | None = None  # made by the first step()
+        self._rows: dict[int, tuple[list[Any], ...]] = {}  # per state, made at its first step()
 
-    def _step_lists(self) -> tuple[list[Any], ...]:
-        """Per-step copies of the tables as Python lists (indexing them is several times faster
-        than NumPy), made at the first ``step()``: a compiled loop never needs them."""
+    def _row(self, s: int) -> tuple[list[Any], ...]:
+        """State ``s``'s rows of the tables as Python lists (indexing them is several times faster
+        than NumPy), made when a ``step()`` first leaves ``s``: a compiled loop never needs them,
+        and a world of a million states stepped a few times converts a few rows."""
         t = self.tables
-        self._lists = (t.n_out.tolist(), t.next_state.tolist(), t.cum_prob.tolist(), t.prob.tolist(),
-                       t.reward.tolist(), t.terminal.tolist())  # fmt: skip
-        return self._lists
+        row = (t.n_out[s].tolist(), t.next_state[s].tolist(), t.cum_prob[s].tolist(), t.prob[s].tolist(),
+               t.reward[s].tolist(), t.terminal[s].tolist())  # fmt: skip
+        self._rows[s] = row
+        return row
 
     @property
     def P(self) -> dict[int, dict[int, list[Outcome]]]:  # noqa: N802 - Gymnasium's name
@@ -244,11 +246,11 @@ class TabularEnv(WindowedEnv[int, int]):
         # no reset needed first: the state is defined from construction (``s`` may be set directly)
         a = discrete_action(type(self).__name__, action, self.tables.n_actions)
         s = self.s
-        n_out, nxt, cum, prob, rew, term = self._lists or self._step_lists()
-        n = n_out[s][a]
-        k = draw_index(cum[s][a], n, self.np_random)
-        self.s = nxt[s][a][k]
+        n_out, nxt, cum, prob, rew, term = self._rows.get(s) or self._row(s)
+        n = n_out[a]
+        k = draw_index(cum[a], n, self.np_random)
+        self.s = nxt[a][k]
         self.lastaction = a
         if self.render_mode == "human":  # inline: this is the tabular learners' hot loop
             self.render()
-        return self.s, rew[s][a][k], term[s][a][k], False, {"prob": prob[s][a][k]}
+        return self.s, rew[a][k], term[a][k], False, {"prob": prob[a][k]}

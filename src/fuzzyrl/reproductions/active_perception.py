@@ -219,7 +219,9 @@ def seed_unit(seed: int, steps: int) -> dict[str, Any]:
     rest = learn_to_criterion(full, grid[grid > steps] - steps, policy, EVAL_SEED + 7 * seed, fast_path=True)
     to_criterion["full_state"] = reached if math.isfinite(reached) else rest + steps
     results["full_state_proportional"] = evaluate(policy, EVAL_SEED + seed)
-    returns["full_state_proportional"] = list(full.episode_returns)
+    # the same learner continued: its first episodes are the same-steps run's, and the curves are
+    # cut to the shortest run's episodes, so the million or so after those are not kept
+    returns["full_state_proportional"] = list(full.episode_returns)[: len(returns["full_state"])]
     return {"results": results, "returns": returns, "attention": attention, "to_criterion": to_criterion,
             "internal": internal}
 
