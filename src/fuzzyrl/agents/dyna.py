@@ -9,7 +9,7 @@ stored in the model are randomly selected and passed as input to the learning al
 After each real transition ``(s, a, r, s', terminated)``:
 
 1. direct RL: the tabular learners' Q-learning update (the step size, visit counts and
-   ``max`` bootstrap of :func:`fuzzyrl.agents.compiled.tabular._learn`);
+   ``max`` bootstrap of :func:`fuzzyrl.agents.compiled.tabular.td_learn`);
 2. model learning: ``Model(s, a) ← (s', r, terminated)`` — a deterministic table, the last
    outcome seen wins (so a world that changes overwrites it when the pair is tried again);
    ``last_tried(s, a) ← k``, ``k`` the number of real transitions recorded so far;
@@ -149,7 +149,7 @@ class DynaQ(QLearning):
         self._contiguous()  # the tables contiguous, of the compiled functions' types
         arrays = (self.q_table, self.visits, self.model_next, self.model_reward, self.model_terminal,
                   self.last_tried, self.planning_pairs, self.model_counters)  # fmt: skip
-        p, t, kappa = self._parameters(), self.num_timesteps, self.kappa
+        p, t, kappa = self.packed_parameters(), self.num_timesteps, self.kappa
         first = min(self.n_planning, dyna_fast.WORK_PER_CALL)  # then back in Python (signals handled)
         td = dyna_fast.update(*arrays, s, a, r, s2, terminated, p, self.plan_untried, t, first, kappa,
                               self._uniforms(first))  # fmt: skip
@@ -176,7 +176,7 @@ class DynaQ(QLearning):
         loop, ep_ret, out_r, out_l, max_steps = loops.fast_buffers(self, n_steps, max_episodes, limit)
         stop_at = -1 if limit is None else max(self.num_timesteps + n_steps - int(max_steps), 0)
         chunk = np.zeros(4, dtype=np.int64)
-        expl_params, params = self.exploration.params(), self._parameters()
+        expl_params, params = self.exploration.params(), self.packed_parameters()
         done = False
         while not done:  # bounded work per call: back in Python (signals handled) every ~10⁶ updates
             done = dyna_fast.run_dyna(

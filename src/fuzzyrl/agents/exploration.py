@@ -158,7 +158,7 @@ def _choose_tie(q: Any, s: int, expl: int, param: float, u: Any, pa: int, tie: i
 
 
 @njit(cache=True, inline="always")
-def _choose(q: Any, s: int, expl: int, param: float, u: Any, pa: int) -> tuple[int, int]:
+def choose_in_block(q: Any, s: int, expl: int, param: float, u: Any, pa: int) -> tuple[int, int]:
     """:func:`_choose_tie` with the uniform tie-break."""
     return _choose_tie(q, s, expl, param, u, pa, UNIFORM)
 

@@ -8,7 +8,7 @@ greedy in R is gain-optimal (it maximizes ρ) and, among those, bias-optimal.  �
 after R, from the updated row of ``s``, and only when the action taken was greedy with
 respect to R before the update (Mahadevan's "non-exploratory" condition).  A terminal
 transition bootstraps from 0.  Both updates are written ``x + step·(target − x)``, once,
-compiled (:func:`fuzzyrl.agents.compiled.tabular._learn`).  Zhai et al. 2009 uses Boltzmann exploration with a
+compiled (:func:`fuzzyrl.agents.compiled.tabular.td_learn`).  Zhai et al. 2009 uses Boltzmann exploration with a
 temperature schedule, the default here.
 
 The names follow MushroomRL's ``RLearning(learning_rate, beta)``: ``alpha`` is the step size

@@ -10,7 +10,7 @@ from at the next state:
 with ``B = max_a' Q(s',a')`` for Q-learning, ``Q(s',a')`` for Sarsa and ``Σ π(a'|s') Q(s',a')``
 for Expected Sarsa; terminal transitions bootstrap from nothing; truncated ones do.  Each
 learner names its algorithm (``algorithm``); the arithmetic is written once, compiled
-(:func:`fuzzyrl.agents.compiled.tabular._learn`), and :meth:`TabularAgent.update` calls it as the
+(:func:`fuzzyrl.agents.compiled.tabular.td_learn`), and :meth:`TabularAgent.update` calls it as the
 compiled loops do.  A subclass may still write ``_bootstrap`` (``B``) or ``_update_index``
 in Python: :meth:`update` and the per-step loop then use it, and the compiled loops refuse
 it (``learn(fast_path=True)`` says so, naming the method).
@@ -229,19 +229,23 @@ class TabularAgent(FiniteSpaces, CompiledLoopAgent, TabularState):
             self.visits = np.ascontiguousarray(self.visits, dtype=np.int64)
 
     # ------------------------------------------------------------------ the packed form
-    def _parameters(self) -> np.ndarray:
-        """The packed parameters the compiled code reads (``fast.P_*``)."""
+    def packed_parameters(self) -> np.ndarray:
+        """The hyperparameters packed as the compiled kernels read them (the ``P_*`` layout of
+        :func:`fuzzyrl.agents.compiled.tabular.pack_parameters`: exploration and step-size
+        schedules, γ, ρ and its schedule, the tie-break), for a loop of your own over
+        :func:`~fuzzyrl.agents.compiled.tabular.draw_choice` and ``update_step``; a new array
+        each call."""
         alpha_kind = 1 if isinstance(self.alpha, VisitCountStepSize) else 0
         return fast.pack_parameters(self.exploration.params(), alpha_kind, self.alpha.params(), self._rho_params(),
                                     self.gamma, self._rho_value(), self.exploration.tie)  # fmt: skip
 
     def _packed_now(self) -> np.ndarray:
-        """:meth:`_parameters`, kept while the hyperparameters stay equal (ρ refreshed)."""
+        """:meth:`packed_parameters`, kept while the hyperparameters stay equal (ρ refreshed)."""
         self._contiguous()
         key = (self.alpha, self.exploration, self.gamma, *self._rho_key())
         old = self._packed
         if old is None or old[0] != key:
-            old = self._packed = key, self._parameters()
+            old = self._packed = key, self.packed_parameters()
         p = old[1]
         p[fast.P_RHO] = self._rho_value()
         return p

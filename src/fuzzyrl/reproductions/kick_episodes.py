@@ -157,7 +157,7 @@ class CompiledTraining:
         info = np.zeros(kc.INFO_SIZE)
         speed, success, rho = np.zeros(episodes), np.zeros(episodes), np.zeros(episodes)
         maxima = np.zeros((episodes, self.starts.size))
-        p = agent._parameters()
+        p = agent.packed_parameters()
         steps, self._state, bad = _episodes(  # type: ignore[call-arg]
             *self.world, st, info, base.noise, self.kind, *self.system, self.starts, agent.q_table, agent.visits, p,
             agent.algorithm, agent.exploration.code, agent.num_timesteps, self._state, base.np_random, agent.rng,

@@ -111,7 +111,7 @@ def _compiled_episode(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: 
     Q-learning update (:mod:`fuzzyrl.agents.compiled.tabular`), the agent's draws read from ``agent_u``,
     until the episode ends or ``max_steps`` steps.  Returns ``(return, steps, env uniforms
     used, agent uniforms used)``; steps −1: the reset found no start (nothing changed)."""
-    prm = _fast._unpack(p)
+    prm = _fast.unpack_parameters(p)
     pe = 0
     if reset:
         pe = rk.reset_one_box(task, st, pose, path, seg, circ, offsets, scratch, env_u, runtime_int(0), obs)
@@ -130,11 +130,11 @@ def _compiled_episode(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: 
             eps = DECAY_K / (DECAY_K + float(n))
         else:
             eps = EPSILON
-        a, pa = _fast._choose(q, s, EPSILON_GREEDY, eps, agent_u, pa)
+        a, pa = _fast.choose_in_block(q, s, EPSILON_GREEDY, eps, agent_u, pa)
         r, term = rk.robot_step(task, st, pose, path, turns[a], task[rk.TK_MAX_SPEED], seg, circ, offsets,
                                 scratch, obs)
         s2 = sector_index(ring_edges, angle_edges, angle_start, state_off, obs[0], obs[1])
-        _fast._learn(_fast.Q_LEARNING, EPSILON_GREEDY, q, visits, s, a, r, s2, -1, term, t0 + steps, prm, 0.0, eps)
+        _fast.td_learn(_fast.Q_LEARNING, EPSILON_GREEDY, q, visits, s, a, r, s2, -1, term, t0 + steps, prm, 0.0, eps)
         ret = ret + r
         steps += 1
         if term or steps >= max_steps:
@@ -173,7 +173,7 @@ class CompiledEpisodes:
                 rk.observe(rk.GOAL, st, self.obs)
             ret, steps, pe, pa = _compiled_episode(
                 self.task, st, pose, path, seg, circ, offsets, self.scratch, self.obs, self.turns,
-                raw.grid.arrays, agent.q_table, agent.visits, agent._parameters(), agent.num_timesteps,
+                raw.grid.arrays, agent.q_table, agent.visits, agent.packed_parameters(), agent.num_timesteps,
                 self.decaying, reset, self.env_u.draw(self.env_u.buf.size, reset),
                 self.agent_u.draw(self.agent_u.buf.size), self.max_steps)  # fmt: skip
             self.env_u.settle(pe)

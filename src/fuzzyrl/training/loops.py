@@ -1,6 +1,6 @@
 """The loops that run a learner in its env, and the declared choice between them.
 
-A learner holds its state, its hyperparameters and their packed form (``_parameters()``);
+A learner holds its state, its hyperparameters and their packed form (``packed_parameters()``);
 the loop that feeds it transitions lives here.  Loops are registered per **learner family**
 (a learner's ``loop_family``) and **world kind**:
 
@@ -176,7 +176,7 @@ def learn_steps(agent: Any, n_steps: int, max_episodes: int, cb: BaseCallback | 
     s_off = index.starts[0] if len(index.radices) == 1 else None
     a_off = agent._act_indexer.starts[0]
     agent._contiguous()
-    q, vis, p = agent.q_table, agent.visits, agent._parameters()
+    q, vis, p = agent.q_table, agent.visits, agent.packed_parameters()
     block = UniformBlock(agent.rng, min(fast.BLOCK, fast.AGENT_DRAWS * n_steps, fast.AGENT_DRAWS * fast.FIRST_STEPS))
     u = block.draw(block.buf.size)
     upos = np.zeros(1, dtype=np.int64)
@@ -265,7 +265,7 @@ def learn_world(agent: Any, n_steps: int, max_episodes: int, cb: BaseCallback | 
     chunk = min(n_steps, fast.BLOCK)  # steps per kernel call at most: bounds the episode buffers
     loop, ep_ret, out_r, out_l, max_steps = fast_buffers(agent, chunk, max_episodes, limit)
     stop_at = -1 if limit is None else max(t0_all + n_steps - int(max_steps), 0)
-    p = agent._parameters()
+    p = agent.packed_parameters()
     p[fast.P_RETURN] = ep_ret[0]
     det = bool(t.n_out.max() == 1 and t.init_states.size == 1)  # its generator only skips ahead
     kernel = fast.tabular_kernel(agent.algorithm, det, agent.exploration.code, agent.exploration.tie)

@@ -1,6 +1,6 @@
 """The compiled TD arithmetic of the tabular learners, and their learner-in-the-loop trainer.
 
-One implementation: :func:`_learn` (the TD updates of Q-learning, Sarsa, Expected Sarsa and
+One implementation: :func:`td_learn` (the TD updates of Q-learning, Sarsa, Expected Sarsa and
 R-learning, with :func:`~fuzzyrl.agents.step_size._step_size` and the schedules of
 :func:`~fuzzyrl.agents.schedules._sched`) and the selection rules of
 :mod:`fuzzyrl.agents.exploration`.  Python calls them through :func:`update_step`,
@@ -32,12 +32,12 @@ from fuzzyrl.agents.exploration import (  # noqa: F401 - the compiled rules, re-
     GREEDY,
     UNIFORM,
     _boltzmann,
-    _choose,
     _choose_tie,
     _draw_choice,
     _expected,
     _explore,
     _tied,
+    choose_in_block,
     row_best,
 )
 from fuzzyrl.agents.schedules import CONSTANT, EXPONENTIAL, LINEAR, _sched
@@ -87,7 +87,7 @@ def _outcome_sa(cum: Any, s: int, a: int, n: int, u: float) -> int:
 @njit(cache=True)
 def _select(q: Any, s: int, expl: int, ep: Any, t: int, rng: Any) -> int:
     """The exploration policy's action (uniform tie-break), drawing from the Generator ``rng``:
-    :func:`~fuzzyrl.agents.exploration._choose` with the schedule ``ep`` at ``t``."""
+    :func:`~fuzzyrl.agents.exploration.choose_in_block` with the schedule ``ep`` at ``t``."""
     return _draw_choice(q, s, expl, _schedule(ep, t) if expl != GREEDY else 0.0, rng, runtime_int(UNIFORM))
 
 
@@ -137,7 +137,7 @@ def pack_parameters(expl_params: Any, alpha_kind: int, alpha_params: Any, rho_pa
 
 
 @njit(cache=True)
-def _unpack(p: Any) -> tuple[float, ...]:
+def unpack_parameters(p: Any) -> tuple[float, ...]:
     """``p`` as a tuple of floats, read once: the loops keep their parameters in registers
     (read from the array, they would be reloaded after every store to the Q-table, which
     the compiler cannot tell apart from them)."""
@@ -165,7 +165,7 @@ def _next_value(alg: int, expl: int, q: Any, s2: int, a2: int, param: float, tie
 
 
 @njit(cache=True, inline="always")
-def _learn(alg: int, expl: int, q: Any, visits: Any, s: int, a: int, r: float, s2: int, a2: int, term: bool,
+def td_learn(alg: int, expl: int, q: Any, visits: Any, s: int, a: int, r: float, s2: int, a2: int, term: bool,
            t: int, p: Any, rho: float, param: float) -> tuple[float, float]:  # fmt: skip
     """One TD update of ``q[s, a]`` with the parameters ``p`` (``P_*``, unpacked) and the
     exploration schedule's value ``param`` at ``t``:
@@ -257,7 +257,7 @@ def _make_kernel(alg: int, det: bool, expl: int, tie: int) -> Any:
         stops at the first episode end from step ``stop_at`` on (or the last of
         ``max_episodes``), before that reset (``loop[ST_AT_END] = 1``): the caller resets
         through the env's wrappers."""
-        prm = _unpack(p)
+        prm = unpack_parameters(p)
         s = loop[ST_STATE]
         pending = loop[ST_PENDING]
         ep_len = loop[ST_EP_LEN]
@@ -294,7 +294,7 @@ def _make_kernel(alg: int, det: bool, expl: int, tie: int) -> Any:
                 a2 = -1
                 if sarsa and not term:
                     a2, pa = _choose_tie(q, s2, expl, _param(expl, prm, t + 1), agent_u, pa, tie)
-                rho = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, rho, param)[0]
+                rho = td_learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, rho, param)[0]
                 t += 1
                 ret += r
                 if term or (max_episode_steps > 0 and ep_len >= max_episode_steps):
@@ -338,7 +338,7 @@ _KERNELS = _Cache(_make_kernel)
 @njit(cache=True, nogil=True)
 def choose_step(q: Any, p: Any, u: Any, upos: Any, expl: int, s: int, t: int) -> int:
     """The agent's choice at ``s`` on the per-step path (see :func:`learn_step`)."""
-    prm = _unpack(p)
+    prm = unpack_parameters(p)
     a, upos[0] = _choose_tie(q, s, expl, _param(expl, prm, t), u, upos[0], int(prm[P_TIE]))
     return a
 
@@ -349,7 +349,7 @@ def draw_choice(q: Any, p: Any, expl: int, s: int, t: int, rng: Any) -> int:
     :data:`~fuzzyrl.agents.exploration.GREEDY` for the greedy one), drawing from the
     Generator ``rng`` only the uniforms the rule reads: the numbers of
     :func:`~fuzzyrl.agents.exploration.select_from`, for compiled loops over a Python-built world."""
-    prm = _unpack(p)
+    prm = unpack_parameters(p)
     return _draw_choice(q, s, expl, _param(expl, prm, t), rng, int(prm[P_TIE]))
 
 
@@ -363,14 +363,14 @@ def learn_step(q: Any, visits: Any, p: Any, u: Any, upos: Any, alg: int, expl: i
     from ``u`` at ``upos[0]`` (at most ``AGENT_DRAWS`` per step), ρ from ``p[P_RHO]``, as in
     :func:`tabular_kernel`'s loop, whose pieces this calls (same numbers).  The
     configuration is an argument here: a branch costs nothing beside a call from Python."""
-    prm = _unpack(p)
+    prm = unpack_parameters(p)
     tie = int(prm[P_TIE])
     pa = upos[0]
     a2 = -1
     sarsa = alg == SARSA
     if sarsa and not term:
         a2, pa = _choose_tie(q, s2, expl, _param(expl, prm, t + 1), u, pa, tie)
-    p[P_RHO] = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, prm[P_RHO], _param(expl, prm, t))[0]
+    p[P_RHO] = td_learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, prm[P_RHO], _param(expl, prm, t))[0]
     if not (end or sarsa) and next_action:
         a2, pa = _choose_tie(q, s2, expl, _param(expl, prm, t + 1), u, pa, tie)
     upos[0] = pa
@@ -380,25 +380,25 @@ def learn_step(q: Any, visits: Any, p: Any, u: Any, upos: Any, alg: int, expl: i
 @njit(cache=True)
 def update_step(q: Any, visits: Any, p: Any, alg: int, expl: int, s: int, a: int, r: float, s2: int, a2: int,
                 term: bool, t: int) -> float:  # fmt: skip
-    """One TD update called from Python (``TabularAgent.update``): :func:`_learn` with ρ
+    """One TD update called from Python (``TabularAgent.update``): :func:`td_learn` with ρ
     read from and written to ``p[P_RHO]``; returns the TD error.  Draws nothing."""
-    prm = _unpack(p)
-    p[P_RHO], td = _learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, prm[P_RHO], _param(expl, prm, t))
+    prm = unpack_parameters(p)
+    p[P_RHO], td = td_learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, prm[P_RHO], _param(expl, prm, t))
     return td
 
 
 @njit(cache=True)
 def bootstrap_value(q: Any, p: Any, alg: int, expl: int, s2: int, a2: int, t: int) -> float:
     """B(s', a') of :func:`_next_value` at step ``t`` (``TabularAgent._bootstrap``)."""
-    prm = _unpack(p)
+    prm = unpack_parameters(p)
     return _next_value(alg, expl, q, s2, a2, _param(expl, prm, t), int(prm[P_TIE]))
 
 
 @njit(cache=True)
 def apply_target(q: Any, visits: Any, p: Any, s: int, a: int, target: float, t: int) -> float:
-    """``Q(s,a) ← Q(s,a) + α [target − Q(s,a)]`` (α counted as in :func:`_learn`); the TD
+    """``Q(s,a) ← Q(s,a) + α [target − Q(s,a)]`` (α counted as in :func:`td_learn`); the TD
     error.  For a learner whose target is computed in Python (its own ``_bootstrap``)."""
-    alpha = _alpha(visits, s, a, t, _unpack(p))
+    alpha = _alpha(visits, s, a, t, unpack_parameters(p))
     td = target - q[s, a]
     q[s, a] += alpha * td
     return td
