@@ -10,6 +10,7 @@ from gymnasium import spaces
 
 from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.soccer import decision as dp
+from fuzzyrl.envs.soccer.compiled.layout import G_SINCE_KICK, G_TICK, T_SCORE
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
@@ -64,7 +65,7 @@ def advance_to_decision(game: Match, team_goal: int, limit: int, goal_ends: bool
     stopped at that goal; out of ticks).  With ``on_tick`` the match is played one tick at a
     time and ``on_tick()`` called after each (a window that shows every tick)."""
     reward, start = 0.0, game.tick_count
-    while game.first_decision() is None:
+    while not game.decision_pending():
         left = limit - (game.tick_count - start)
         if left <= 0:
             return reward, False, True
@@ -231,8 +232,10 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     def _info(self) -> dict[str, Any]:
         g = self.game
         assert g is not None
-        return {"goals_scored": int(g.score[self.team]), "goals_conceded": int(g.score[1 - self.team]),
-                "ticks": int(g.tick_count), "stalled": self._stalled(), "carried_reward": self._carry}  # fmt: skip
+        score, counters = g.A.team[:, T_SCORE].tolist(), g.A.g  # read at once: this runs every decision
+        return {"goals_scored": int(score[self.team]), "goals_conceded": int(score[1 - self.team]),
+                "ticks": int(counters[G_TICK]), "stalled": int(counters[G_SINCE_KICK]) >= self.max_episode_ticks,
+                "carried_reward": self._carry}  # fmt: skip
 
     def _play_to_decision(self) -> float:
         """Play on until the learners' next decision; the reward of the goals on the way.  Stops
@@ -240,7 +243,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         g = self.game
         assert g is not None
         reward, start = 0.0, g.tick_count
-        while g.first_decision() is None and not self._stalled():
+        while not g.decision_pending() and not self._stalled():
             r, _, _ = advance_to_decision(g, self.team, self.max_episode_ticks, False, self._on_tick())
             reward += r
             if g.tick_count - start >= DECISION_WAIT_LIMIT * self.max_episode_ticks:
@@ -295,7 +298,7 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
         if g is None:
             raise need_reset("SimpleSoccerEnv")
         a = discrete_action("SimpleSoccerEnv", action, self.n_actions)
-        if g.first_decision() is not None:
+        if g.decision_pending():
             if self.n_actions == 128:
                 mask = dp.act_components(a, self.params.act_semantics)
             elif self.macro_actions is not None:

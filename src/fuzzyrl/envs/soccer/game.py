@@ -258,6 +258,15 @@ class SoccerGame:
         return self.S
 
     @property
+    def tick_count(self) -> int:
+        """Ticks played (a property, not a look-up through ``__getattr__``: it is read every decision)."""
+        return int(self.A.g[lay.G_TICK])
+
+    @property
+    def ticks_since_kick(self) -> int:
+        return int(self.A.g[lay.G_SINCE_KICK])
+
+    @property
     def game_on(self) -> bool:
         return bool(self.A.g[lay.G_GAME_ON])
 
@@ -385,6 +394,12 @@ class SoccerGame:
         """(player, message, state) of the oldest pending decision, or None."""
         i, msg, state = fsm.first_decision(self.S)
         return None if i < 0 else (int(i), int(msg), int(state))
+
+    def decision_pending(self) -> bool:
+        """Whether a decision waits for its answer (:meth:`first_decision` is not None), read
+        from the match's counters without a call into the kernels (the per-decision loops ask
+        it several times a decision)."""
+        return bool(self.A.g[lay.G_P_LEN])
 
     # ------------------------------------------------------------------ single steps (the compiled ones)
     def decision_state(self, i: int, msg: int) -> int:

@@ -120,7 +120,7 @@ class SimpleSoccerParallelEnv(HumanWindow, ParallelEnv):
         g = self.game
         assert g is not None
         goals: list[int] = []
-        while g.first_decision() is None:
+        while not g.decision_pending():
             left = self.max_episode_ticks - (g.tick_count - self._episode_start)
             if left <= 0:
                 return goals, True
