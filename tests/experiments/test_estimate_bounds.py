@@ -124,14 +124,17 @@ def test_the_config_limit_and_the_load_limit_are_one_number():
 
 
 def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_config, tmp_path):
-    """2 real steps of 10⁸ planning updates each (seconds apiece here), a checkpoint after
-    each: SIGINT right after the first checkpoint stops the run at once (before, the compiled
-    planning loop held the signal until the step's planning was done), and --resume finishes."""
+    """4 real steps of 10⁸ planning updates each (about a second apiece here), a checkpoint
+    after each: SIGINT right after the first checkpoint stops the run at once (before, the
+    compiled planning loop held the signal until the step's planning was done), and --resume
+    finishes from the last checkpoint written.  Four steps, not two: once, on a loaded machine,
+    the one step left after the first checkpoint ended before the signal arrived."""
     import json
+    import re
     import signal
     import time
 
-    text = DYNA.format(n=10**8, budget="steps = 2\ncheckpoint_every = 1")
+    text = DYNA.format(n=10**8, budget="steps = 4\ncheckpoint_every = 1")
     path, out = write_config(text), tmp_path / "runs"
     args = [sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(path), "--out", str(out), "--workers", "1"]
     proc = subprocess.Popen([*args, "--quiet"], stderr=subprocess.PIPE, text=True, env=cli_env())
@@ -150,9 +153,9 @@ def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_c
     assert took < 1.0, f"the run stopped {took:.2f} s after SIGINT"
     resumed = subprocess.run([*args, "--resume"], capture_output=True, text=True, env=cli_env(), timeout=300)
     assert resumed.returncode == 0, resumed.stderr
-    assert "resumed from the checkpoint at step 1" in resumed.stderr
+    assert re.search(r"resumed from the checkpoint at step [123]\b", resumed.stderr), resumed.stderr
     summary = json.loads((out / "dyna" / "seed-0" / "summary.json").read_text())
-    assert summary["timesteps"] == 2
+    assert summary["timesteps"] == 4
 
 
 def test_value_iteration_sweeps_of_a_model_count_as_planning(write_config):
