@@ -127,8 +127,10 @@ def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_c
     """4 real steps of 10⁸ planning updates each (about a second apiece here), a checkpoint
     after each: SIGINT right after the first checkpoint stops the run at once (before, the
     compiled planning loop held the signal until the step's planning was done), and --resume
-    finishes from the last checkpoint written.  Four steps, not two: once, on a loaded machine,
-    the one step left after the first checkpoint ended before the signal arrived."""
+    finishes from the last checkpoint written.  Twice in a whole-suite run the run ended
+    without seeing the signal (exit 0); the child now starts with SIGINT at its default and
+    unblocked (a disposition or mask inherited from the test process would explain it), and
+    with four steps a late signal still lands inside the run."""
     import json
     import re
     import signal
@@ -137,7 +139,13 @@ def test_sigint_stops_huge_planning_within_a_second_and_resume_continues(write_c
     text = DYNA.format(n=10**8, budget="steps = 4\ncheckpoint_every = 1")
     path, out = write_config(text), tmp_path / "runs"
     args = [sys.executable, "-m", "fuzzyrl.cli.experiments", "run", str(path), "--out", str(out), "--workers", "1"]
-    proc = subprocess.Popen([*args, "--quiet"], stderr=subprocess.PIPE, text=True, env=cli_env())
+
+    def interruptible() -> None:  # as from a shell: SIGINT neither ignored nor blocked, whatever the test process has
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+    proc = subprocess.Popen([*args, "--quiet"], stderr=subprocess.PIPE, text=True, env=cli_env(),
+                            preexec_fn=interruptible)  # fmt: skip
     ckpts = out / "dyna" / "seed-0" / "checkpoints"
     deadline = time.monotonic() + 240
     while not any(ckpts.glob("ckpt-*")) and proc.poll() is None and time.monotonic() < deadline:
