@@ -10,7 +10,7 @@ from gymnasium import spaces
 
 from fuzzyrl.envs.actions import discrete_action, need_reset
 from fuzzyrl.envs.soccer import decision as dp
-from fuzzyrl.envs.soccer.compiled.layout import G_SINCE_KICK, G_TICK, T_SCORE
+from fuzzyrl.envs.soccer.compiled.layout import T_SCORE
 from fuzzyrl.envs.soccer.game import EXTERNAL, N_PLAYERS, RED, TEAM_SIZE, Handler, SoccerGame
 from fuzzyrl.envs.soccer.params import TICKS_PER_SECOND, SoccerParams
 from fuzzyrl.envs.soccer.render import render_ansi, render_rgb
@@ -232,10 +232,9 @@ class SimpleSoccerEnv(WindowedEnv[np.int64, int]):
     def _info(self) -> dict[str, Any]:
         g = self.game
         assert g is not None
-        score, counters = g.A.team[:, T_SCORE].tolist(), g.A.g  # read at once: this runs every decision
+        score = g.A.team[:, T_SCORE].tolist()  # both at once: this runs every decision
         return {"goals_scored": int(score[self.team]), "goals_conceded": int(score[1 - self.team]),
-                "ticks": int(counters[G_TICK]), "stalled": int(counters[G_SINCE_KICK]) >= self.max_episode_ticks,
-                "carried_reward": self._carry}  # fmt: skip
+                "ticks": g.tick_count, "stalled": self._stalled(), "carried_reward": self._carry}  # fmt: skip
 
     def _play_to_decision(self) -> float:
         """Play on until the learners' next decision; the reward of the goals on the way.  Stops
