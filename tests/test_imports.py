@@ -174,9 +174,10 @@ def test_no_import_circle_in_the_package() -> None:
     )
 
 
-def test_the_cli_and_the_reproductions_registry_do_not_compile_the_soccer_engine() -> None:
-    # importing the compiled match compiles a few dozen kernels (minutes on a cold cache):
-    # `fuzzyrl --help`, `reproduce --list` and every worker of `reproduce all` used to pay it
+def test_the_cli_and_the_reproductions_registry_do_not_load_the_soccer_engine() -> None:
+    # importing the compiled match used to compile a few dozen kernels (a minute on a cold cache;
+    # the engine now compiles at its first match): `fuzzyrl --help`, `reproduce --list` and
+    # every worker of `reproduce all` paid it
     import subprocess
     import sys
 

@@ -107,7 +107,7 @@ class ScriptedMatch:
 
     def __init__(self, policy: dp.TablePolicy | None, seed: int, semantics: str = "fuzzyrl",
                  players: tuple[int, ...] = (1, 2, 3, 4)) -> None:  # fmt: skip
-        from fuzzyrl.envs.soccer.game import SoccerGame  # here: importing the engine compiles it
+        from fuzzyrl.envs.soccer.game import SoccerGame  # here: the engine's modules stay out of the registry
 
         handlers: list[Any] = [policy if i in players else None for i in range(5)] + [None] * 5
         self.game = SoccerGame(np.random.default_rng(seed), SoccerParams(act_semantics=semantics), handlers)
@@ -139,7 +139,7 @@ class LearnerMatch:
 
     def __init__(self, actions: int, seed: int, semantics: str = "fuzzyrl", tables: str = "shared", team: int = 0,
                  macro_actions: tuple[int, int, int, int] | None = None) -> None:  # fmt: skip
-        from fuzzyrl.envs.soccer.env import SimpleSoccerEnv  # here: importing the engine compiles it
+        from fuzzyrl.envs.soccer.env import SimpleSoccerEnv  # here: the engine's modules stay out of the registry
 
         self.env = SimpleSoccerEnv(actions=actions, goal_ends_episode=False, team=team, macro_actions=macro_actions,
                                    params=SoccerParams(act_semantics=semantics))  # fmt: skip

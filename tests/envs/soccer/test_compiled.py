@@ -117,3 +117,40 @@ def test_matches_split_into_short_compiled_calls_give_the_same_counts(monkeypatc
     whole = simulate(ticks, seed=4), simulate_batch(ticks, [1, 2], home="random")
     monkeypatch.setattr(game, "TICKS_PER_CALL", per_call)
     assert (simulate(ticks, seed=4), simulate_batch(ticks, [1, 2], home="random")) == whole
+
+
+ENGINE_KERNELS = """
+import json
+from numba.core.registry import CPUDispatcher
+from fuzzyrl.envs.soccer.compiled import fsm
+
+def engine_kernels():
+    # (name, compiled signatures) of the engine's own kernels (not the inlined helpers)
+    return [(name, len(v.signatures)) for name, v in vars(fsm).items()
+            if isinstance(v, CPUDispatcher) and v.py_func.__module__ == fsm.__name__
+            and v.targetoptions.get("inline") != "always"]
+"""
+
+
+def test_importing_the_engine_compiles_nothing_and_a_match_compiles_each_kernel_once() -> None:
+    """Importing the env, the match and the engine (as collecting tests does) compiles no kernel
+    and loads none from the cache; the first match compiles each kernel of the engine with its
+    one signature, and later calls (from Python, from other kernels, with literal arguments)
+    add none."""
+    import json
+    import subprocess
+    import sys
+
+    code = ENGINE_KERNELS + "import fuzzyrl.envs.soccer.env, fuzzyrl.envs.soccer.compiled.match\n" \
+        "print(json.dumps(engine_kernels()))"
+    found = json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                      check=True).stdout)  # fmt: skip
+    assert len(found) >= 30 and all(n == 0 for _, n in found), found
+    g = SoccerGame(np.random.default_rng(0), handlers=[dp.random_policy] * 5 + [None] * 5)
+    g.run(300)
+    simulate_batch(50, [1, 2])
+    space: dict[str, object] = {}
+    exec(ENGINE_KERNELS, space)  # noqa: S102 - the same listing, in this process
+    after = space["engine_kernels"]()  # type: ignore[operator]
+    assert sorted(name for name, _ in after) == sorted(name for name, _ in found)
+    assert all(n == 1 for _, n in after), [x for x in after if x[1] != 1]

@@ -14,9 +14,9 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-if TYPE_CHECKING:  # the names below are imported on first use (PEP 562): the engine compiles
-    # a few dozen kernels when its module is first imported, which `fuzzyrl --help` or a
-    # reproduction without soccer should not pay
+if TYPE_CHECKING:  # the names below are imported on first use (PEP 562): `fuzzyrl --help` or a
+    # reproduction without soccer does not load the engine's modules (it compiles, or loads from
+    # Numba's cache, a few dozen kernels at the first match)
     from fuzzyrl.envs.soccer.compiled.match import simulate, simulate_batch
     from fuzzyrl.envs.soccer.decision import (
         DEFAULT_ACTIONS,

@@ -189,6 +189,7 @@ class SoccerGame:
         self.field_players = [i for i in range(N_PLAYERS) if not self.is_keeper[i]]
         self._callables = {i: h for i, h in enumerate(self.handlers)
                            if callable(h) and not isinstance(h, (str, dp.TablePolicy)) and i % TEAM_SIZE}  # fmt: skip
+        fsm.compile_engine()  # once per process, before the first handle
         spots = lay.support_spots(self.params, self.pitch)
         self.A = lay.allocate(self.params, self.pitch, spots)  # the arrays, read from Python
         self.S = lay.handle(self.A)  # the same arrays, as the kernels' argument

@@ -174,18 +174,41 @@ def _numba_type(hint: str) -> Any:
             "None": types.none}[hint]  # fmt: skip
 
 
-def _compiled(fn: Any) -> Any:
+_ENGINE: list[tuple[Any, Any]] = []  # (dispatcher, signature) of every J function, callees first
+_ready = False
+
+
+def _signature(fn: Any) -> Any:
     hints = fn.__annotations__
     code = fn.__code__
     args = [_numba_type(hints[name]) for name in code.co_varnames[: code.co_argcount]]
-    return njit(_numba_type(hints["return"])(*args), cache=True)(fn)
+    return _numba_type(hints["return"])(*args)
 
 
 def J(fn: Any) -> Any:
     """``njit(cache=True)`` with the signature the type hints give: one compilation per function
     (Numba would otherwise compile one per integer literal a caller passes, e.g. per state code),
-    so every callee is defined above its callers."""
-    return _compiled(fn)
+    so every callee is defined above its callers.  Compiled by :func:`compile_engine` at the
+    first match, not at import (importing the engine, e.g. while collecting tests, compiles
+    nothing)."""
+    disp = njit(cache=True)(fn)
+    _ENGINE.append((disp, _signature(fn)))
+    return disp
+
+
+def compile_engine() -> None:
+    """Compile (or load from Numba's cache) every function of the engine with its one
+    signature, callees first, and close each to further compilation, as ``njit(signature)``
+    does at import.  Idempotent; :class:`~fuzzyrl.envs.soccer.game.SoccerGame` calls it
+    before it makes a match's handle, so every call into the engine finds it compiled."""
+    global _ready
+    if _ready:
+        return
+    for disp, sig in _ENGINE:
+        if hasattr(disp, "compile"):  # (NUMBA_DISABLE_JIT=1: plain Python functions)
+            disp.compile(sig)
+            disp.disable_compile()
+    _ready = True
 
 
 def JF(fn: Any) -> Any:
