@@ -165,30 +165,45 @@ def _next_value(alg: int, expl: int, q: Any, s2: int, a2: int, param: float, tie
 
 
 @njit(cache=True, inline="always")
+def _move_toward(q: Any, visits: Any, s: int, a: int, target: float, t: int, p: Any) -> float:
+    """``Q(s,a) ← Q(s,a) + α [target − Q(s,a)]``, the update counted in ``visits`` (``p``:
+    ``P_*``, unpacked); returns the TD error."""
+    alpha = _alpha(visits, s, a, t, p)
+    td = target - q[s, a]
+    q[s, a] += alpha * td
+    return td
+
+
+@njit(cache=True, inline="always")
+def _r_learning_td(q: Any, visits: Any, s: int, a: int, r: float, s2: int, term: bool, t: int, p: Any,
+                   rho: float) -> tuple[float, float]:  # fmt: skip
+    """R-learning's pair: ``R ← R + α [r − ρ + max R(s') − R]`` and, after a greedy action,
+    ``ρ ← ρ + β [r + max R(s') − max R(s) − ρ]``; returns ``(ρ, TD error)``."""
+    alpha = _alpha(visits, s, a, t, p)
+    greedy = q[s, a] == row_best(q, s)
+    m2 = 0.0 if term else row_best(q, s2)
+    td = r - rho + m2 - q[s, a]
+    q[s, a] += alpha * td
+    if greedy:
+        rho_step = _sched(int(p[P_RHO_STEP]), p[P_RHO_STEP + 1], p[P_RHO_STEP + 2], p[P_RHO_STEP + 3], t)
+        rho += rho_step * (r + m2 - row_best(q, s) - rho)
+    return rho, td
+
+
+@njit(cache=True, inline="always")
 def td_learn(alg: int, expl: int, q: Any, visits: Any, s: int, a: int, r: float, s2: int, a2: int, term: bool,
            t: int, p: Any, rho: float, param: float) -> tuple[float, float]:  # fmt: skip
     """One TD update of ``q[s, a]`` with the parameters ``p`` (``P_*``, unpacked) and the
     exploration schedule's value ``param`` at ``t``:
-    ``Q ← Q + α [r + γ·B(s', a') − Q]`` (terminal: ``B = 0``), or R-learning's pair
-    ``R ← R + α [r − ρ + max R(s') − R]`` and, after a greedy action,
-    ``ρ ← ρ + β [r + max R(s') − max R(s) − ρ]``; returns ``(ρ, TD error)``."""
-    alpha = _alpha(visits, s, a, t, p)
+    ``Q ← Q + α [r + γ·B(s', a') − Q]`` (terminal: ``B = 0``; :func:`_move_toward`), or
+    R-learning's pair (:func:`_r_learning_td`); returns ``(ρ, TD error)``.  The loop of
+    :func:`tabular_kernel` makes the same choice among these pieces itself (see there)."""
     if alg == R_LEARNING:
-        greedy = q[s, a] == row_best(q, s)
-        m2 = 0.0 if term else row_best(q, s2)
-        td = r - rho + m2 - q[s, a]
-        q[s, a] += alpha * td
-        if greedy:
-            rho_step = _sched(int(p[P_RHO_STEP]), p[P_RHO_STEP + 1], p[P_RHO_STEP + 2], p[P_RHO_STEP + 3], t)
-            rho += rho_step * (r + m2 - row_best(q, s) - rho)
-        return rho, td
+        return _r_learning_td(q, visits, s, a, r, s2, term, t, p, rho)
     if term:
-        target = r
-    else:
-        target = r + p[P_GAMMA] * _next_value(alg, expl, q, s2, a2, param, int(p[P_TIE]))
-    td = target - q[s, a]
-    q[s, a] += alpha * td
-    return rho, td
+        return rho, _move_toward(q, visits, s, a, r, t, p)
+    return rho, _move_toward(q, visits, s, a, r + p[P_GAMMA] * _next_value(alg, expl, q, s2, a2, param,
+                                                                            int(p[P_TIE])), t, p)  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -294,7 +309,18 @@ def _make_kernel(alg: int, det: bool, expl: int, tie: int) -> Any:
                 a2 = -1
                 if sarsa and not term:
                     a2, pa = _choose_tie(q, s2, expl, _param(expl, prm, t + 1), agent_u, pa, tie)
-                rho = td_learn(alg, expl, q, visits, s, a, r, s2, a2, term, t, prm, rho, param)[0]
+                # td_learn's choice, written here: ``alg`` is a constant of this loop, so Numba drops
+                # the other algorithms' pieces before inlining (half the compile time of a loop)
+                if alg == R_LEARNING:
+                    rho = _r_learning_td(q, visits, s, a, r, s2, term, t, prm, rho)[0]
+                elif term:
+                    _move_toward(q, visits, s, a, r, t, prm)
+                elif alg == EXPECTED_SARSA:
+                    _move_toward(q, visits, s, a, r + prm[P_GAMMA] * _expected(q, s2, expl, param, int(prm[P_TIE])), t,
+                                 prm)  # fmt: skip
+                else:
+                    _move_toward(q, visits, s, a, r + prm[P_GAMMA] * (q[s2, a2] if sarsa else row_best(q, s2)), t,
+                                 prm)  # fmt: skip
                 t += 1
                 ret += r
                 if term or (max_episode_steps > 0 and ep_len >= max_episode_steps):
@@ -398,10 +424,7 @@ def bootstrap_value(q: Any, p: Any, alg: int, expl: int, s2: int, a2: int, t: in
 def apply_target(q: Any, visits: Any, p: Any, s: int, a: int, target: float, t: int) -> float:
     """``Q(s,a) ← Q(s,a) + α [target − Q(s,a)]`` (α counted as in :func:`td_learn`); the TD
     error.  For a learner whose target is computed in Python (its own ``_bootstrap``)."""
-    alpha = _alpha(visits, s, a, t, unpack_parameters(p))
-    td = target - q[s, a]
-    q[s, a] += alpha * td
-    return td
+    return _move_toward(q, visits, s, a, target, t, unpack_parameters(p))
 
 
 #: The schedule codes the compiled loops evaluate.
