@@ -134,7 +134,7 @@ def _compiled_episode(task: Any, st: Any, pose: Any, path: Any, seg: Any, circ: 
         r, term = rk.robot_step(task, st, pose, path, turns[a], task[rk.TK_MAX_SPEED], seg, circ, offsets,
                                 scratch, obs)
         s2 = sector_index(ring_edges, angle_edges, angle_start, state_off, obs[0], obs[1])
-        _fast.td_learn(_fast.Q_LEARNING, EPSILON_GREEDY, q, visits, s, a, r, s2, -1, term, t0 + steps, prm, 0.0, eps)
+        _fast.q_learning_td(q, visits, s, a, r, s2, term, t0 + steps, prm)
         ret = ret + r
         steps += 1
         if term or steps >= max_steps:

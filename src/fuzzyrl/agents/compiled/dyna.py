@@ -1,7 +1,7 @@
 """Dyna-Q/Dyna-Q+'s arithmetic (:mod:`fuzzyrl.agents.dyna`), compiled, and the compiled Dyna loop.
 
 The only implementation of a Dyna step: :func:`observe` (the Q-learning update of
-:func:`fuzzyrl.agents.compiled.tabular.td_learn`, the tabular learners' one TD update, then :func:`record`,
+:func:`fuzzyrl.agents.compiled.tabular.q_learning_td`, the tabular learners' Q-learning update, then :func:`record`,
 the model's entry) and :func:`plan` (the planning updates).  The per-step path calls them
 from Python through :func:`update` (any Gymnasium env, ``update()``, callbacks); :func:`run_dyna`
 is :func:`fuzzyrl.agents.compiled.tabular.tabular_kernel`'s loop for Dyna on the built-in tabular worlds:
@@ -26,7 +26,6 @@ from numba.extending import overload
 
 from fuzzyrl.agents.compiled.tabular import (
     P_GAMMA,
-    Q_LEARNING,
     ST_AT_END,
     ST_EP_LEN,
     ST_N_EP,
@@ -36,11 +35,10 @@ from fuzzyrl.agents.compiled.tabular import (
     _draw_outcome,
     _draw_start,
     _select,
+    q_learning_td,
     row_max,
-    td_learn,
     unpack_parameters,
 )
-from fuzzyrl.agents.exploration import GREEDY
 from fuzzyrl.envs.tabular import ChangingLayouts, TabularEnv
 
 # Indices of the model counters vector: pairs in the planning list, real steps recorded.
@@ -112,9 +110,9 @@ def observe(q: Any, visits: Any, model_next: Any, model_reward: Any, model_termi
             pairs: Any, counters: Any, s: int, a: int, r: float, s2: int, term: bool, p: Any, plan_untried: bool,
             t: int) -> None:  # fmt: skip
     """Direct RL and model learning for the real transition ``(s, a, r, s2, term)`` at step
-    ``t``: the Q-learning update of :func:`fuzzyrl.agents.compiled.tabular.td_learn` (parameters ``p``,
+    ``t``: the Q-learning update of :func:`fuzzyrl.agents.compiled.tabular.q_learning_td` (parameters ``p``,
     ``fast.P_*``), then :func:`record`."""
-    td_learn(Q_LEARNING, GREEDY, q, visits, s, a, r, s2, -1, term, t, p, 0.0, 0.0)
+    q_learning_td(q, visits, s, a, r, s2, term, t, p)
     record(model_next, model_reward, model_terminal, last_tried, pairs, counters, s, a, r, s2, term, plan_untried)
 
 
@@ -147,7 +145,7 @@ def record(model_next: Any, model_reward: Any, model_terminal: Any, last_tried: 
 @njit(cache=True)
 def plan(q: Any, visits: Any, model_next: Any, model_reward: Any, model_terminal: Any, last_tried: Any,
          pairs: Any, counters: Any, n_planning: int, kappa: float, p: Any, t: int, src: Any) -> None:  # fmt: skip
-    """``n_planning`` Q-learning updates (:func:`fuzzyrl.agents.compiled.tabular.td_learn`, at step ``t``) on
+    """``n_planning`` Q-learning updates (:func:`fuzzyrl.agents.compiled.tabular.q_learning_td`, at step ``t``) on
     modelled pairs drawn uniformly, one uniform each from ``src`` (a NumPy generator, or an
     array of ``n_planning`` uniforms), with the reward plus the bonus ``kappa * sqrt(tau)``."""
     n_pairs = counters[CT_PAIRS]
@@ -163,7 +161,7 @@ def plan(q: Any, visits: Any, model_next: Any, model_reward: Any, model_terminal
         s = pair // n_a
         a = pair - s * n_a
         r = model_reward[s, a] + kappa * math.sqrt(float(now - last_tried[s, a]))
-        td_learn(Q_LEARNING, GREEDY, q, visits, s, a, r, model_next[s, a], -1, model_terminal[s, a], t, p, 0.0, 0.0)
+        q_learning_td(q, visits, s, a, r, model_next[s, a], model_terminal[s, a], t, p)
 
 
 @njit(cache=True)

@@ -175,6 +175,14 @@ def _move_toward(q: Any, visits: Any, s: int, a: int, target: float, t: int, p: 
 
 
 @njit(cache=True, inline="always")
+def q_learning_td(q: Any, visits: Any, s: int, a: int, r: float, s2: int, term: bool, t: int, p: Any) -> float:
+    """Q-learning's update, ``Q ← Q + α [r + γ·max_a' Q(s', a') − Q]`` (terminal: the target is
+    ``r``; :func:`_move_toward`); returns the TD error.  The loops that only do Q-learning
+    (Dyna's, the robot's Table 1 episodes) call it in place of :func:`td_learn`."""
+    return _move_toward(q, visits, s, a, r if term else r + p[P_GAMMA] * row_best(q, s2), t, p)
+
+
+@njit(cache=True, inline="always")
 def _r_learning_td(q: Any, visits: Any, s: int, a: int, r: float, s2: int, term: bool, t: int, p: Any,
                    rho: float) -> tuple[float, float]:  # fmt: skip
     """R-learning's pair: ``R ← R + α [r − ρ + max R(s') − R]`` and, after a greedy action,
@@ -200,6 +208,8 @@ def td_learn(alg: int, expl: int, q: Any, visits: Any, s: int, a: int, r: float,
     :func:`tabular_kernel` makes the same choice among these pieces itself (see there)."""
     if alg == R_LEARNING:
         return _r_learning_td(q, visits, s, a, r, s2, term, t, p, rho)
+    if alg == Q_LEARNING:
+        return rho, q_learning_td(q, visits, s, a, r, s2, term, t, p)
     if term:
         return rho, _move_toward(q, visits, s, a, r, t, p)
     return rho, _move_toward(q, visits, s, a, r + p[P_GAMMA] * _next_value(alg, expl, q, s2, a2, param,
@@ -313,14 +323,15 @@ def _make_kernel(alg: int, det: bool, expl: int, tie: int) -> Any:
                 # the other algorithms' pieces before inlining (half the compile time of a loop)
                 if alg == R_LEARNING:
                     rho = _r_learning_td(q, visits, s, a, r, s2, term, t, prm, rho)[0]
+                elif alg == Q_LEARNING:
+                    q_learning_td(q, visits, s, a, r, s2, term, t, prm)
                 elif term:
                     _move_toward(q, visits, s, a, r, t, prm)
                 elif alg == EXPECTED_SARSA:
                     _move_toward(q, visits, s, a, r + prm[P_GAMMA] * _expected(q, s2, expl, param, int(prm[P_TIE])), t,
                                  prm)  # fmt: skip
                 else:
-                    _move_toward(q, visits, s, a, r + prm[P_GAMMA] * (q[s2, a2] if sarsa else row_best(q, s2)), t,
-                                 prm)  # fmt: skip
+                    _move_toward(q, visits, s, a, r + prm[P_GAMMA] * q[s2, a2], t, prm)
                 t += 1
                 ret += r
                 if term or (max_episode_steps > 0 and ep_len >= max_episode_steps):
