@@ -183,6 +183,21 @@ def q_learning_td(q: Any, visits: Any, s: int, a: int, r: float, s2: int, term: 
 
 
 @njit(cache=True, inline="always")
+def _sarsa_td(q: Any, visits: Any, s: int, a: int, r: float, s2: int, a2: int, term: bool, t: int, p: Any) -> float:
+    """Sarsa's update, target ``r + γ·Q(s', a')`` (terminal: ``r``); the TD error."""
+    return _move_toward(q, visits, s, a, r if term else r + p[P_GAMMA] * q[s2, a2], t, p)
+
+
+@njit(cache=True, inline="always")
+def _expected_sarsa_td(q: Any, visits: Any, s: int, a: int, r: float, s2: int, term: bool, t: int, p: Any,
+                       expl: int, param: float) -> float:  # fmt: skip
+    """Expected Sarsa's update, target ``r + γ·Σ_a' π(a'|s') Q(s', a')`` (:func:`_expected`,
+    ``param``: ε or T now; terminal: ``r``); the TD error."""
+    return _move_toward(q, visits, s, a, r if term else r + p[P_GAMMA] * _expected(q, s2, expl, param, int(p[P_TIE])),
+                        t, p)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
 def _r_learning_td(q: Any, visits: Any, s: int, a: int, r: float, s2: int, term: bool, t: int, p: Any,
                    rho: float) -> tuple[float, float]:  # fmt: skip
     """R-learning's pair: ``R ← R + α [r − ρ + max R(s') − R]`` and, after a greedy action,
@@ -203,17 +218,17 @@ def td_learn(alg: int, expl: int, q: Any, visits: Any, s: int, a: int, r: float,
            t: int, p: Any, rho: float, param: float) -> tuple[float, float]:  # fmt: skip
     """One TD update of ``q[s, a]`` with the parameters ``p`` (``P_*``, unpacked) and the
     exploration schedule's value ``param`` at ``t``:
-    ``Q ← Q + α [r + γ·B(s', a') − Q]`` (terminal: ``B = 0``; :func:`_move_toward`), or
-    R-learning's pair (:func:`_r_learning_td`); returns ``(ρ, TD error)``.  The loop of
+    ``Q ← Q + α [r + γ·B(s', a') − Q]`` (terminal: ``B = 0``) with Q-learning's, Sarsa's or
+    Expected Sarsa's ``B`` (:func:`q_learning_td`, :func:`_sarsa_td`, :func:`_expected_sarsa_td`),
+    or R-learning's pair (:func:`_r_learning_td`); returns ``(ρ, TD error)``.  The loop of
     :func:`tabular_kernel` makes the same choice among these pieces itself (see there)."""
     if alg == R_LEARNING:
         return _r_learning_td(q, visits, s, a, r, s2, term, t, p, rho)
     if alg == Q_LEARNING:
         return rho, q_learning_td(q, visits, s, a, r, s2, term, t, p)
-    if term:
-        return rho, _move_toward(q, visits, s, a, r, t, p)
-    return rho, _move_toward(q, visits, s, a, r + p[P_GAMMA] * _next_value(alg, expl, q, s2, a2, param,
-                                                                            int(p[P_TIE])), t, p)  # fmt: skip
+    if alg == EXPECTED_SARSA:
+        return rho, _expected_sarsa_td(q, visits, s, a, r, s2, term, t, p, expl, param)
+    return rho, _sarsa_td(q, visits, s, a, r, s2, a2, term, t, p)
 
 
 @njit(cache=True, inline="always")
@@ -325,13 +340,10 @@ def _make_kernel(alg: int, det: bool, expl: int, tie: int) -> Any:
                     rho = _r_learning_td(q, visits, s, a, r, s2, term, t, prm, rho)[0]
                 elif alg == Q_LEARNING:
                     q_learning_td(q, visits, s, a, r, s2, term, t, prm)
-                elif term:
-                    _move_toward(q, visits, s, a, r, t, prm)
                 elif alg == EXPECTED_SARSA:
-                    _move_toward(q, visits, s, a, r + prm[P_GAMMA] * _expected(q, s2, expl, param, int(prm[P_TIE])), t,
-                                 prm)  # fmt: skip
+                    _expected_sarsa_td(q, visits, s, a, r, s2, term, t, prm, expl, param)
                 else:
-                    _move_toward(q, visits, s, a, r + prm[P_GAMMA] * q[s2, a2], t, prm)
+                    _sarsa_td(q, visits, s, a, r, s2, a2, term, t, prm)
                 t += 1
                 ret += r
                 if term or (max_episode_steps > 0 and ep_len >= max_episode_steps):
